@@ -1,0 +1,7 @@
+"""The harness: suites, judge, lower bound, runner, results store, reports, perf, CLI."""
+
+from __future__ import annotations
+
+from bench.lower_bound import lower_bound
+
+__all__ = ["lower_bound"]

@@ -1,0 +1,55 @@
+"""Checked planner options: a dataclass per planner, filled from keyword arguments."""
+
+from __future__ import annotations
+
+import dataclasses
+import typing
+
+
+def build_options(options_class, given: dict):
+    """An ``options_class`` instance from ``given``, with names and types checked.
+
+    Parameters
+    ----------
+    options_class : a dataclass whose fields have simple annotations (int, float, bool, str,
+        typing.Literal[...], or a union of those with None)
+    given : dict, option name -> value
+
+    Raises
+    ------
+    ValueError
+        naming an unknown option (and listing the known ones) or an option of the wrong type.
+    """
+    hints = typing.get_type_hints(options_class)
+    known = {f.name for f in dataclasses.fields(options_class)}
+    for name, value in given.items():
+        if name not in known:
+            raise ValueError(f"unknown option {name!r}; known options: {', '.join(sorted(known)) or 'none'}")
+        if not _matches(value, hints[name]):
+            raise ValueError(f"option {name!r}: expected {_describe(hints[name])}, got {value!r}")
+    return options_class(**given)
+
+
+def _matches(value, hint) -> bool:
+    origin = typing.get_origin(hint)
+    if origin is typing.Literal:
+        return value in typing.get_args(hint)
+    if origin in (typing.Union, getattr(__import__("types"), "UnionType", None)):
+        return any(_matches(value, arg) for arg in typing.get_args(hint))
+    if origin in (list, tuple):
+        return isinstance(value, (list, tuple))
+    if hint is type(None):
+        return value is None
+    if hint is float:
+        return isinstance(value, (int, float)) and not isinstance(value, bool)
+    if hint is int:
+        return isinstance(value, int) and not isinstance(value, bool)
+    if isinstance(hint, type):
+        return isinstance(value, hint)
+    return True
+
+
+def _describe(hint) -> str:
+    if typing.get_origin(hint) is typing.Literal:
+        return " or ".join(repr(a) for a in typing.get_args(hint))
+    return getattr(hint, "__name__", str(hint))

@@ -1,0 +1,79 @@
+"""Forward kinematics from a modified (Craig) Denavit-Hartenberg table."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+
+@dataclass(frozen=True)
+class DHTable:
+    """Modified DH parameters, one row per joint j.
+
+    Each link transform is ``Rot(x, alpha[j-1]) Trans(x, a[j-1]) Rot(z, q_j + theta_offset[j])
+    Trans(z, d[j])`` (paper eq. 1).
+
+    Attributes
+    ----------
+    alpha : (dof,) rad, twist alpha_{j-1}
+    a : (dof,) m, length a_{j-1}
+    d : (dof,) m, offset d_j
+    theta_offset : (dof,) rad, added to the joint angle
+    """
+
+    alpha: np.ndarray
+    a: np.ndarray
+    d: np.ndarray
+    theta_offset: np.ndarray
+
+    @property
+    def dof(self) -> int:
+        return len(self.alpha)
+
+    def link_transforms(self, q: np.ndarray) -> np.ndarray:
+        """Transforms of frame j in frame j-1.
+
+        Parameters
+        ----------
+        q : (N, dof) rad
+
+        Returns
+        -------
+        (N, dof, 4, 4)
+        """
+        theta = q + self.theta_offset
+        ct, st = np.cos(theta), np.sin(theta)
+        ca, sa = np.cos(self.alpha), np.sin(self.alpha)
+        T = np.zeros(q.shape + (4, 4))
+        T[..., 0, 0] = ct
+        T[..., 0, 1] = -st
+        T[..., 0, 3] = self.a
+        T[..., 1, 0] = ca * st
+        T[..., 1, 1] = ca * ct
+        T[..., 1, 2] = -sa
+        T[..., 1, 3] = -sa * self.d
+        T[..., 2, 0] = sa * st
+        T[..., 2, 1] = sa * ct
+        T[..., 2, 2] = ca
+        T[..., 2, 3] = ca * self.d
+        T[..., 3, 3] = 1.0
+        return T
+
+    def frames(self, q: np.ndarray) -> np.ndarray:
+        """Base-to-frame-j transforms for every joint.
+
+        Parameters
+        ----------
+        q : (N, dof) rad
+
+        Returns
+        -------
+        (N, dof, 4, 4), entry j is frame j+1 in the base frame.
+        """
+        links = self.link_transforms(q)
+        out = np.empty_like(links)
+        out[:, 0] = links[:, 0]
+        for j in range(1, self.dof):
+            out[:, j] = out[:, j - 1] @ links[:, j]
+        return out
