@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from bench.judge import Verdict, judge
 from bench.lower_bound import lower_bound
 
-__all__ = ["lower_bound"]
+__all__ = ["Verdict", "judge", "lower_bound"]

@@ -82,7 +82,9 @@ def profiles_to_polynomial(profiles, duration: float) -> PiecewisePolynomial:
     for joint, (profile, ends) in enumerate(zip(profiles, phase_ends)):
         starts = ends - np.asarray(profile.t)
         p, v, a, j = (np.asarray(x, dtype=float) for x in (profile.p, profile.v, profile.a, profile.j))
-        phase = np.clip(np.searchsorted(ends, knots[:-1], side="right"), 0, len(ends) - 1)
+        # the phase holding each piece's midpoint: robust to phase ends merged into one knot
+        midpoints = (knots[:-1] + knots[1:]) / 2
+        phase = np.clip(np.searchsorted(ends, midpoints, side="right"), 0, len(ends) - 1)
         tau = knots[:-1] - starts[phase]
         jp = j[phase]
         coefficients[:, 0, joint] = p[phase] + v[phase] * tau + a[phase] * tau**2 / 2 + jp * tau**3 / 6

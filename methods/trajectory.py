@@ -39,18 +39,22 @@ class PiecewisePolynomial:
 
     Parameters
     ----------
-    breakpoints : (K+1,) s, strictly increasing, starting at 0
+    breakpoints : (K+1,) s, non-decreasing, starting at 0 (``[0, 0]`` makes a zero-duration motion)
     coefficients : (K, order+1, dof), piece k is ``sum_p c[k, p] * (t - breakpoints[k])**p``
     """
 
     def __init__(self, breakpoints, coefficients):
         self._knots = np.asarray(breakpoints, dtype=float)
         self._coefficients = np.asarray(coefficients, dtype=float)
+        if self._coefficients.ndim != 3 or len(self._coefficients) == 0:
+            raise ValueError(f"coefficients must have shape (pieces, order+1, dof), got {self._coefficients.shape}")
         if self._knots.ndim != 1 or len(self._knots) != len(self._coefficients) + 1:
             raise ValueError("breakpoints must have one entry more than there are pieces")
+        if self._knots[0] != 0:
+            raise ValueError(f"breakpoints must start at 0, got {self._knots[0]}")
         if np.any(np.diff(self._knots) < 0):
             raise ValueError("breakpoints must be non-decreasing")
-        self.duration = float(self._knots[-1] - self._knots[0])
+        self.duration = float(self._knots[-1])
         self.breakpoints = self._knots[1:-1].copy()
 
     @property
@@ -73,3 +77,30 @@ class PiecewisePolynomial:
             c = c[:, 1:] * powers if order > 0 else np.zeros_like(c[:, :1])
             order = max(order - 1, 0)
         return tuple(out)
+
+
+class TimeScaled:
+    """``trajectory`` played ``factor`` times slower (``factor`` < 1: faster).
+
+    With k = ``factor``, the scaled motion is ``q(t / k)``, so its n-th derivative is the
+    original's divided by ``k**n`` and it takes ``k * duration``.
+
+    Parameters
+    ----------
+    trajectory : Trajectory
+    factor : float > 0, k
+    """
+
+    def __init__(self, trajectory: Trajectory, factor: float):
+        factor = float(factor)
+        if not (np.isfinite(factor) and factor > 0):
+            raise ValueError(f"factor must be a positive number, got {factor}")
+        self.trajectory = trajectory
+        self.factor = factor
+        self.duration = factor * trajectory.duration
+        self.breakpoints = factor * np.asarray(trajectory.breakpoints, dtype=float)
+
+    def evaluate(self, t):
+        k = self.factor
+        q, qd, qdd, qddd = self.trajectory.evaluate(np.asarray(t, dtype=float) / k)
+        return q, qd / k, qdd / k**2, qddd / k**3

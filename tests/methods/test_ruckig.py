@@ -1,0 +1,69 @@
+"""The Ruckig planner: judge-feasible, never faster than the lower bound."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from bench import judge, lower_bound
+from bench.judge import sample_times
+from methods import REGISTRY, PlanStatus, Problem
+from methods.ruckig_planner import RuckigPlanner
+
+
+def distance_from_the_joint_line(problem: Problem, trajectory) -> float:
+    """Max over the samples of the distance (rad) of q(t) from the straight line start-goal."""
+    q = trajectory.evaluate(sample_times(trajectory.duration, trajectory.breakpoints))[0]
+    direction = problem.displacement / np.linalg.norm(problem.displacement)
+    offset = q - problem.q_start
+    along = offset @ direction
+    return float(np.max(np.linalg.norm(offset - along[:, None] * direction, axis=1)))
+
+
+def test_registered_under_its_name():
+    assert REGISTRY["ruckig"] is RuckigPlanner
+    assert RuckigPlanner.stochastic is False
+
+
+@pytest.mark.parametrize("synchronization", ["time", "phase"])
+def test_paper_task_is_judge_feasible_and_optimal(paper_problem, synchronization):
+    plan = RuckigPlanner(synchronization=synchronization).plan(paper_problem)
+    assert plan.status is PlanStatus.OK
+    assert plan.planning_time_s > 0
+    verdict = judge(paper_problem, plan.trajectory)
+    assert verdict.feasible, verdict.reasons
+    assert verdict.duration_s >= lower_bound(paper_problem) - 1e-12
+    assert verdict.duration_s == pytest.approx(3.4853, abs=1e-4)  # joint 4 alone sets it
+
+
+def test_phase_synchronisation_stays_on_the_joint_line(paper_problem):
+    phase = RuckigPlanner(synchronization="phase").plan(paper_problem).trajectory
+    time = RuckigPlanner(synchronization="time").plan(paper_problem).trajectory
+    assert distance_from_the_joint_line(paper_problem, phase) < 1e-9
+    assert distance_from_the_joint_line(paper_problem, time) > 1e-2  # so the measure can fail
+
+
+@pytest.mark.parametrize("seed", range(3))
+@pytest.mark.parametrize("synchronization", ["time", "phase"])
+def test_random_tasks_are_feasible_and_no_faster_than_the_bound(random_problem, seed, synchronization):
+    problem = random_problem(seed)
+    plan = RuckigPlanner(synchronization=synchronization).plan(problem)
+    verdict = judge(problem, plan.trajectory)
+    assert verdict.feasible, verdict.reasons
+    assert verdict.duration_s >= lower_bound(problem) - 1e-12
+
+
+def test_the_same_problem_gives_the_same_trajectory(paper_problem):
+    first, second = (RuckigPlanner().plan(paper_problem).trajectory for _ in range(2))
+    t = sample_times(first.duration, first.breakpoints)
+    for a, b in zip(first.evaluate(t), second.evaluate(t)):
+        np.testing.assert_array_equal(a, b)
+
+
+@pytest.mark.parametrize("options, words", [
+    ({"synchronization": "none"}, "synchronization"),
+    ({"sync": "time"}, "unknown option 'sync'"),
+])
+def test_bad_options_are_rejected(options, words):
+    with pytest.raises(ValueError, match=words):
+        RuckigPlanner(**options)
