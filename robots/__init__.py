@@ -4,6 +4,8 @@ from __future__ import annotations
 
 from robots import aubo_i5
 from robots.dh import DHTable
+from robots.ik import IKResult
+from robots.inertial import Inertial
 from robots.limits import Limits
 from robots.robot import Robot
 
@@ -26,4 +28,4 @@ def load(name: str) -> Robot:
     return builder()
 
 
-__all__ = ["DHTable", "Limits", "Robot", "ROBOTS", "load"]
+__all__ = ["DHTable", "IKResult", "Inertial", "Limits", "Robot", "ROBOTS", "load"]

@@ -6,6 +6,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from robots.transforms import chain
+
 
 @dataclass(frozen=True)
 class DHTable:
@@ -71,9 +73,4 @@ class DHTable:
         -------
         (N, dof, 4, 4), entry j is frame j+1 in the base frame.
         """
-        links = self.link_transforms(q)
-        out = np.empty_like(links)
-        out[:, 0] = links[:, 0]
-        for j in range(1, self.dof):
-            out[:, j] = out[:, j - 1] @ links[:, j]
-        return out
+        return chain(self.link_transforms(q))

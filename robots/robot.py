@@ -1,4 +1,4 @@
-"""The robot model: kinematic table, limits, forward kinematics."""
+"""The robot model: kinematic table, limits, forward and inverse kinematics, URDF, Drake plant."""
 
 from __future__ import annotations
 
@@ -7,7 +7,11 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from robots.dh import DHTable
+from robots.ik import IKResult, nearest, solve
+from robots.inertial import Inertial
 from robots.limits import Limits
+from robots.plant import build_plant
+from robots.urdf import FLANGE_LINK, build_urdf
 
 
 @dataclass(frozen=True)
@@ -21,14 +25,14 @@ class Robot:
     limits : Limits
     controller_sign : (dof,) +-1, joint direction of the vendor's controller relative to the
         DH convention (``q_controller = controller_sign * q``)
-    inertials : per-link mass properties for the URDF / Drake model
+    inertials : () or dof + 1 Inertial: the base link, then link j in DH frame j
     """
 
     name: str
     dh: DHTable
     limits: Limits
     controller_sign: np.ndarray
-    inertials: tuple = field(default=(), repr=False)
+    inertials: tuple[Inertial, ...] = field(default=(), repr=False)
 
     @property
     def dof(self) -> int:
@@ -50,6 +54,80 @@ class Robot:
         frames = self.dh.frames(np.atleast_2d(q))
         flange = frames[:, -1]
         return flange[0] if single else flange
+
+    def ik(self, T) -> np.ndarray:
+        """Every closed-form inverse-kinematics solution inside the joint range.
+
+        Parameters
+        ----------
+        T : (4, 4) base-to-flange pose, translation in m
+
+        Returns
+        -------
+        (n, dof) rad, up to 8 rows (shoulder, wrist, elbow branches), each inside the joint
+        range (a joint value is tried as q + 2 pi k); n = 0 when the pose is out of reach. See
+        :meth:`ik_report` for why, and whether the pose is singular.
+        """
+        return self.ik_report(T).solutions
+
+    def ik_report(self, T, wrist_singular_q6: float = 0.0) -> IKResult:
+        """The solutions of :meth:`ik` with whether the pose is singular, and why the set is special.
+
+        Parameters
+        ----------
+        T : (4, 4) base-to-flange pose, translation in m
+        wrist_singular_q6 : rad, q6 to use where sin q5 is numerically 0 (there only
+            q2 + q3 + q4 + q6 is determined), or the nearest value for which the elbow reaches
+
+        Returns
+        -------
+        IKResult (``solutions``, ``singular``, ``reason``, ``residual``)
+        """
+        return solve(self.dh, self.limits, T, wrist_singular_q6=wrist_singular_q6)
+
+    def ik_nearest(self, T, q_ref) -> np.ndarray:
+        """The inverse-kinematics solution closest to ``q_ref`` (Euclidean distance in rad).
+
+        At a wrist singularity q6 is kept at ``q_ref[5]`` (where the elbow reaches).
+
+        Parameters
+        ----------
+        T : (4, 4) base-to-flange pose, translation in m
+        q_ref : (dof,) rad
+
+        Returns
+        -------
+        (dof,) rad
+
+        Raises
+        ------
+        ValueError
+            when the pose has no solution in the joint range (the message says why).
+        """
+        q_ref = np.asarray(q_ref, dtype=float)
+        report = self.ik_report(T, wrist_singular_q6=float(q_ref[-1]))
+        best = nearest(report.solutions, q_ref)
+        if best is None:
+            raise ValueError(f"no inverse-kinematics solution: {report.reason}")
+        return best
+
+    def urdf(self) -> str:
+        """URDF of this model: links ``base_link``, ``link1``.. (DH frames), a ``flange`` frame."""
+        return build_urdf(self.name, self.dh, self.limits, self.inertials)
+
+    def plant(self):
+        """A new finalized Drake ``MultibodyPlant`` of :meth:`urdf`, base welded to the world.
+
+        Every call builds a fresh plant (about 3 ms, plus some 0.3 s for the first import of
+        pydrake), so the caller owns it and may, for instance, hand it to a ``DiagramBuilder``.
+        Its positions are the DH joints in order (rad), one actuator per joint.
+        """
+        return build_plant(self.urdf())
+
+    @property
+    def flange_frame_name(self) -> str:
+        """Name of the flange frame in :meth:`urdf` and :meth:`plant`."""
+        return FLANGE_LINK
 
     def to_controller(self, q) -> np.ndarray:
         """Joint angles in the vendor controller's convention, same shape as ``q`` (rad)."""
