@@ -1,0 +1,209 @@
+"""The ``trajbench`` command (also ``python -m bench``).
+
+Exit codes: 0 ok; 1 a regression or a failed check; 2 bad input (one line on stderr, no
+traceback); 130 a sweep interrupted by Ctrl-C (finished runs kept; ``--resume`` continues).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import shlex
+import sys
+from pathlib import Path
+
+from bench.errors import InputError
+
+#: exit codes
+OK, REGRESSION, BAD_INPUT, INTERRUPTED = 0, 1, 2, 130
+
+
+class _Parser(argparse.ArgumentParser):
+    """argparse with one-line errors (exit code 2)."""
+
+    def error(self, message):
+        self.exit(BAD_INPUT, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Run the command line ``argv`` (default ``sys.argv[1:]``); returns the exit code."""
+    argv = sys.argv[1:] if argv is None else list(argv)
+    args = build_parser().parse_args(argv)
+    if not hasattr(args, "handler"):
+        build_parser().print_help(sys.stderr)
+        return BAD_INPUT
+    try:
+        return args.handler(args, shlex.join(["trajbench", *argv]))
+    except (InputError, ValueError) as error:
+        print(f"trajbench {args.command}: error: {' '.join(str(error).split())}", file=sys.stderr)
+        return BAD_INPUT
+    except KeyboardInterrupt:  # outside a sweep (which handles it itself): nothing to keep
+        print(f"trajbench {args.command}: interrupted", file=sys.stderr)
+        return INTERRUPTED
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = _Parser(prog="trajbench", description=(
+        "Benchmark time-optimal, jerk-limited trajectory planners: run suites, render reports, "
+        "time the planners, gate CI on regressions, export trajectories."))
+    commands = parser.add_subparsers(dest="command", metavar="COMMAND")
+
+    run = commands.add_parser("run", help="run a suite into a results folder", description=(
+        "Run every task x method config x seed of SUITE, judge each trajectory, store each row "
+        "as it finishes (DIR/results.sqlite), then write DIR/results.jsonl, metadata.json, "
+        "trajectories/*.npz and report.md. A DIR that already holds results is refused unless "
+        "--resume or --overwrite. Exit code 130 after Ctrl-C (finished runs are kept)."))
+    run.add_argument("suite", metavar="SUITE", help="a bundled suite (paper, random, segments, ...) "
+                     "or a path to a .toml suite file")
+    run.add_argument("--methods", metavar="A,B", type=_names,
+                     help="only these method configs of the suite (labels or method names)")
+    run.add_argument("--seeds", metavar="N", type=_positive_int,
+                     help="seeds 0..N-1 for stochastic methods (default: the suite's seeds)")
+    run.add_argument("--out", metavar="DIR", type=Path, help="results folder (default reports/<suite name>)")
+    run.add_argument("--quiet", action="store_true", help="no progress line or notes")
+    run.add_argument("--no-report", action="store_true",
+                     help="do not render report.md at the end (trajbench report DIR does it later)")
+    group = run.add_mutually_exclusive_group()
+    group.add_argument("--resume", action="store_true",
+                       help="continue the sweep stored in DIR, skipping the runs it holds")
+    group.add_argument("--overwrite", action="store_true", help="discard the results in DIR first")
+    run.add_argument("--workers", metavar="N", type=_non_negative_int,
+                     help="worker processes (default: one per core; 0 runs in this process, "
+                          "without a time limit)")
+    run.add_argument("--time-limit", metavar="S", type=_positive_float, default=300.0,
+                     help="seconds per run before it is killed and recorded as a timeout (default 300)")
+    run.add_argument("--executor", choices=("local",), default="local",
+                     help="where runs execute: a process pool on this machine (default)")
+    run.set_defaults(handler=_run)
+
+    report = commands.add_parser("report", help="re-render the report of a results folder", description=(
+        "Re-export DIR/results.jsonl from the store (when DIR has one) and render DIR/report.md "
+        "and DIR/figures/*.png without running anything."))
+    report.add_argument("out_dir", metavar="DIR", type=Path, help="a results folder")
+    report.set_defaults(handler=_report)
+
+    perf = commands.add_parser("perf", help="time each method's planning on the paper's task",
+                               description=("Each method on the paper's task, warm-up then N runs: median, "
+                                            "min, max planning time, with a calibration workload timed in "
+                                            "the same process so machines compare as ratios."))
+    perf.add_argument("--json", metavar="FILE", type=Path, help="also write the figures to FILE (JSON)")
+    perf.add_argument("--methods", metavar="A,B", type=_names, help="only these methods (default: all)")
+    perf.add_argument("--repeats", metavar="N", type=_positive_int, default=10,
+                      help="timed runs per method (default 10)")
+    perf.add_argument("--warmup", metavar="N", type=_non_negative_int, default=1,
+                      help="untimed runs first (default 1)")
+    perf.set_defaults(handler=_perf)
+
+    check = commands.add_parser("check", help="exit 1 on a regression against a baseline", description=(
+        "Compare CURRENT with BASELINE (results folders, results.jsonl files or perf JSON files) "
+        "and exit 1 with a table of regressions: feasibility lost, a deterministic duration up "
+        "by more than 1e-6 relative, a stochastic median up by more than 0.5 %, or a planning "
+        "time (normalised by the calibration) up by more than the time factor."))
+    check.add_argument("baseline", metavar="BASELINE", type=Path)
+    check.add_argument("current", metavar="CURRENT", type=Path)
+    check.add_argument("--time-factor", metavar="F", type=_positive_float, default=2.0,
+                       help="allowed factor on normalised planning time (default 2)")
+    check.set_defaults(handler=_check)
+
+    export = commands.add_parser("export", help="export one run's trajectory for a controller",
+                                 description="Write a CSV a robot controller can stream: time, joint "
+                                             "positions and velocities of run RUN_ID in DIR.")
+    export.add_argument("out_dir", metavar="DIR", type=Path, help="a results folder")
+    export.add_argument("run_id", metavar="RUN_ID", help="the run (see results.jsonl)")
+    export.add_argument("--csv", action="store_true", required=True, help="write CSV (the only format)")
+    export.add_argument("--rate", metavar="HZ", type=_positive_float, default=200.0,
+                        help="sample rate, Hz (default 200)")
+    export.add_argument("--controller", action="store_true",
+                        help="joint angles in the vendor controller's convention (Robot.to_controller)")
+    export.add_argument("--out", metavar="FILE", type=Path, help="destination (default beside the npz)")
+    export.set_defaults(handler=_export)
+    return parser
+
+
+def _run(args, command: str) -> int:
+    from bench.runner import run_sweep
+    from bench.suite import load_suite
+
+    suite = load_suite(args.suite)
+    if args.methods:
+        suite = suite.select_methods(args.methods)
+    out_dir = args.out if args.out is not None else Path("reports") / suite.name
+    summary = run_sweep(suite, out_dir, seeds=args.seeds, resume=args.resume, overwrite=args.overwrite,
+                        workers=args.workers, time_limit_s=args.time_limit, executor=args.executor,
+                        quiet=args.quiet, command=command, render=not args.no_report)
+    if summary.interrupted:
+        print(f"trajbench: interrupted; {summary.describe()}. Run the same command with --resume "
+              "to finish the sweep.", file=sys.stderr)
+        return INTERRUPTED
+    if not args.quiet:
+        for note in summary.notes:
+            print(f"trajbench: {note}", file=sys.stderr)
+        print(f"trajbench: {summary.describe()}", file=sys.stderr)
+    if summary.report is not None:
+        print(summary.report)
+    return OK
+
+
+def _report(args, command: str) -> int:
+    from bench.report import render
+    from bench.store import STORE_FILE, ResultStore
+
+    if not args.out_dir.is_dir():
+        raise InputError(f"{args.out_dir}: not a results folder")
+    if (args.out_dir / STORE_FILE).is_file():
+        with ResultStore(args.out_dir) as store:
+            store.export(args.out_dir)
+    print(render(args.out_dir))
+    return OK
+
+
+def _perf(args, command: str) -> int:
+    from bench.perf import format_perf, run_perf
+
+    result = run_perf(methods=args.methods, repeats=args.repeats, warmup=args.warmup)
+    print(format_perf(result))
+    if args.json is not None:
+        args.json.write_text(json.dumps(result, indent=2) + "\n", encoding="utf-8")
+    return OK
+
+
+def _check(args, command: str) -> int:
+    from bench.check import compare
+
+    result = compare(args.baseline, args.current, time_factor=args.time_factor)
+    print(result.format())
+    return REGRESSION if result.regressions else OK
+
+
+def _export(args, command: str) -> int:
+    from bench.export import write_csv
+
+    print(write_csv(args.out_dir, args.run_id, args.rate, args.controller, args.out))
+    return OK
+
+
+def _names(text: str) -> list[str]:
+    names = [name.strip() for name in text.split(",") if name.strip()]
+    if not names:
+        raise argparse.ArgumentTypeError("expected comma-separated names")
+    return names
+
+
+def _bounded(convert, low: float, inclusive: bool, words: str):
+    """An argparse type: ``convert(text)``, which must be >= ``low`` (or > when not
+    ``inclusive``) and finite."""
+    def parse(text: str):
+        try:
+            value = convert(text)
+        except ValueError:
+            value = None
+        if value is None or not (value >= low if inclusive else value > low) or value == float("inf"):
+            raise argparse.ArgumentTypeError(f"expected {words}, got {text!r}")
+        return value
+
+    return parse
+
+
+_positive_int = _bounded(int, 1, True, "a positive integer")
+_non_negative_int = _bounded(int, 0, True, "an integer >= 0")
+_positive_float = _bounded(float, 0.0, False, "a positive number")

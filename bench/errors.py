@@ -1,0 +1,11 @@
+"""Errors the harness reports to the user as one line, without a traceback."""
+
+from __future__ import annotations
+
+
+class InputError(ValueError):
+    """Bad input from the user (suite file, command-line option, results folder).
+
+    The message is complete and self-contained (it names the file and line, or the option);
+    the command line prints it on one line and exits with code 2.
+    """
