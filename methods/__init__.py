@@ -7,14 +7,30 @@ dataclass of its options, with defaults).
 
 from __future__ import annotations
 
+from methods.bspline_ga import BSplineGAPaperPlanner, BSplineGAPlanner, BSplineRandomPlanner, BSplineUniformPlanner
+from methods.bspline_nlp import BsplineNlpPlanner
+from methods.drake_kto import DrakeKtoPlanner
+from methods.paper_table3 import PaperTable3Planner
 from methods.plan import Plan, PlanStatus
+from methods.polynomial import CubicPlanner, QuinticPlanner
 from methods.problem import Problem
 from methods.ruckig_planner import RuckigPlanner
+from methods.toppra_planner import ToppraPlanner
 from methods.trajectory import PiecewisePolynomial, Trajectory
 
 #: method name -> planner class
 REGISTRY: dict[str, type] = {
     RuckigPlanner.name: RuckigPlanner,
+    BSplineGAPlanner.name: BSplineGAPlanner,
+    BSplineGAPaperPlanner.name: BSplineGAPaperPlanner,
+    BSplineUniformPlanner.name: BSplineUniformPlanner,
+    BSplineRandomPlanner.name: BSplineRandomPlanner,
+    CubicPlanner.name: CubicPlanner,
+    QuinticPlanner.name: QuinticPlanner,
+    PaperTable3Planner.name: PaperTable3Planner,
+    BsplineNlpPlanner.name: BsplineNlpPlanner,
+    ToppraPlanner.name: ToppraPlanner,
+    DrakeKtoPlanner.name: DrakeKtoPlanner,
 }
 
 __all__ = ["REGISTRY", "Plan", "PlanStatus", "Problem", "PiecewisePolynomial", "Trajectory"]

@@ -1,0 +1,502 @@
+"""The paper's method (secs. 4-6): a genetic algorithm over the parametric cubic B-spline.
+
+Four planners share one class, :class:`BSplineGAPlanner`, and differ only in their options and
+genome layout (how a decoded genome becomes the control points T and Q):
+
+- ``bspline-ga`` (Table 4, exp. 1, rest-to-rest-correct): Q clamped at both ends
+  (:func:`methods.bspline.clamped_control_points`); 4 shape genes for the 4 interior control
+  points (one set for every joint as in sec. 5.1, or one per joint with ``per_joint=True``) and
+  9 time genes for the increments T[k+1] - T[k]: 13 genes x 10 bits = the paper's 130 bits.
+  Zero velocity and acceleration at both ends follow from the clamping.
+- ``bspline-ga-paper``: the paper as written: 6 path-point ratios and 7 segment times,
+  interpolated to 10 control points by eq. (9) (:class:`PathPointLayout`), plain binary
+  coding, the penalty fitness without time scaling.
+- ``bspline-uniform`` (exp. 2): the clamped form with the interior control points at the
+  uniformly spaced ratios 1/5 .. 4/5; only the 9 time genes are searched.
+- ``bspline-random`` (exp. 3): the clamped form with the interior control-point ratios drawn
+  from the run's seed (i.i.d. uniform on ``ratio_range``, in draw order, the same for every
+  joint); only the time genes are searched. Exps. 2 and 3 use the clamped form so that they are
+  rest-to-rest and comparable with ``bspline-ga``; "path point" there reads "interior control
+  point".
+
+A ratio r places a control point (or path point) at q_start + r (q_goal - q_start), per joint.
+
+Fitness (eqs. 15-16): Fit = K / (K_t D + sum_j E_j), D the duration (the sum of the segment
+times), E_j = K_V [V_j > V_js] V_j + K_A [A_j > A_js] A_j + K_J [J_j > J_js] J_j, where V_j,
+A_j, J_j are the maxima of |velocity|, |acceleration|, |jerk| of joint j over the whole
+trajectory and V_js, A_js, J_js the critical values, all in degrees (Table 2's units). The
+maxima are sampled at ``samples`` equally spaced u per segment, both ends included (both sides
+of every knot), with a parabolic refinement of each segment's peak
+(:func:`methods.bspline.population_extrema`: within 4e-4 of the true maxima at the default 16
+samples). The critical values are the problem's limits times (1 - ``margin``), default 1e-3:
+the margin covers the sampling error, so that what the method calls feasible the judge
+(1 ms sampling plus both sides of every knot) also does. An individual is feasible by the method's
+own check when no penalty applies and t(u) is strictly increasing. The planner returns the
+fittest feasible individual the GA saw, or, if there was none, the fittest one (and says so in
+``Plan.message``).
+
+Where ``bspline-ga`` departs from the paper's letter, and why (each is an option; the paper's
+choice is one setting away, and ``bspline-ga-paper`` uses the paper's choices throughout):
+
+- ``time_scaling`` (default True): the time genes set the shape of the time law, and the
+  decoder multiplies every individual's time control points by the factor c that puts its
+  sampled maxima exactly on the critical values (velocity, acceleration and jerk scale exactly
+  as 1/c, 1/c^2, 1/c^3). Every individual is then feasible by construction, eq. (15)'s penalty
+  stays zero, and the fitness K / (K_t c D) ranks shapes by their shortest feasible duration.
+  The family searched is unchanged (every (shape, scale) pair is a member). Without it, the GA
+  spends most of its 10,000 evaluations on the penalty cliff: on the paper's task (20 seeds)
+  the median is 3.856 s with ``time_scaling=False, time_range=(0.5, 2.0)`` against 3.579 s.
+- Shape genes (``shape_range``): the duration is very sensitive to the interior ratios (a
+  change of 0.001 in one ratio costs ~1 % of duration, because the jerk of segment i is the
+  third difference Q[i+3] - 3 Q[i+2] + 3 Q[i+1] - Q[i] of the ratio control points, which is
+  about 0.1). The genes are therefore those third differences (the jerk levels in u) of
+  segments 1, 2, 4 and 5, decoded onto [-shape_range, shape_range]; those of segments 0, 3
+  and 6 follow from the clamped ends (a linear bijection with the 4 interior ratios, so the
+  same family). Default range 0.2: a rest-to-rest S-curve spread over 7 segments has third
+  differences about 32 / 7^3 = 0.09.
+- ``coding`` (default "gray"): Gray-coded binary genes (see :mod:`methods.ga`).
+
+Decoding ranges of the time genes, from the problem's scale: the method computes the slowest
+joint's rest-to-rest jerk-limited minimum duration D* in closed form
+(:func:`minimum_durations`, the per-joint bound) and the nominal segment time h = D* / 7;
+time genes decode onto ``time_range`` x h. Defaults:
+
+- ``bspline-ga``: [0.95, 1.05]. With time scaling these genes only shape the time law (the
+  scale is decoded), and a near-uniform law is close to the best: on the paper's task equal
+  increments lose 0.2 % against the family optimum (3.5702 s vs 3.5631 s). Measured on the
+  paper's task and five other tasks (random ones and a velocity-limited long move), this
+  band beats wider ones: 20 seeds on the paper's task give a median of 3.579 s with
+  [0.95, 1.05], 3.600 s with [0.9, 1.11] and 3.624 s with [0.8, 1.25]; the GA's imprecision
+  over 9 coupled time genes costs more than a wider band can gain, even on tasks whose optimum
+  has increments outside the band.
+- ``bspline-uniform``, ``bspline-random``, ``bspline-ga-paper``: [0.5, 2.0]. With a fixed path
+  the best time law is far from uniform (uniform ratios on the paper's task: increments from
+  0.78 h to 1.27 h), and ``bspline-ga-paper`` (no scaling) must also find the scale: the
+  paper's own Table 3 has segment times from 0.78 h to 1.57 h.
+"""
+
+from __future__ import annotations
+
+import functools
+import time
+from dataclasses import dataclass
+from typing import Literal
+
+import numpy as np
+
+from methods import bspline, ga
+from methods.options import build_options
+from methods.plan import Plan, PlanStatus
+from methods.problem import Problem
+
+SEGMENTS = 7
+CONTROL_POINTS = SEGMENTS + 3
+INTERIOR = CONTROL_POINTS - 6
+#: segments whose third differences are shape genes; the others follow from the clamped ends
+SHAPE_SEGMENTS = (1, 2, 4, 5)
+
+
+def minimum_durations(problem: Problem) -> np.ndarray:
+    """Each joint's own time-optimal jerk-limited rest-to-rest duration, closed form.
+
+    The classical three cases of the symmetric S-curve: cruise at the velocity limit; the
+    acceleration limit reached but not the velocity limit; neither reached.
+
+    Returns
+    -------
+    (dof,) s
+    """
+    d = np.abs(problem.displacement)
+    v, a, j = problem.velocity, problem.acceleration, problem.jerk
+    ramp = np.where(v * j >= a * a, v / a + a / j, 2 * np.sqrt(v / j))  # time to reach v
+    cruise = ramp + d / v
+    peak = a / 2 * (np.sqrt((a / j) ** 2 + 4 * d / a) - a / j)  # peak velocity, a reached
+    accelerating = 2 * (peak / a + a / j)
+    short = 4 * np.cbrt(d / (2 * j))
+    return np.where(d >= v * ramp, cruise, np.where(peak * j >= a * a, accelerating, short))
+
+
+@functools.lru_cache(maxsize=None)
+def third_difference_map() -> tuple[np.ndarray, np.ndarray]:
+    """Interior ratios from shape genes: ``interior = offset + genes @ matrix.T``.
+
+    The ratio control points (0, 0, 0, r_3 .. r_6, 1, 1, 1) have third differences
+    f_i = R[i+3] - 3 R[i+2] + 3 R[i+1] - R[i], i = 0..6. The genes are f_i for
+    :data:`SHAPE_SEGMENTS`; the other three solve the end conditions R[7] = R[8] = R[9] = 1.
+
+    Returns
+    -------
+    offset : (4,) ;  matrix : (4, 4)
+    """
+    # R from f with R[0..2] = 0: R[i+3] = f_i + 3 R[i+2] - 3 R[i+1] + R[i]  (linear in f)
+    response = np.zeros((CONTROL_POINTS, SEGMENTS))
+    for i in range(SEGMENTS):
+        response[i + 3] = 3 * response[i + 2] - 3 * response[i + 1] + response[i]
+        response[i + 3, i] += 1.0
+    free = list(SHAPE_SEGMENTS)
+    fixed = [i for i in range(SEGMENTS) if i not in free]
+    ends = response[-3:]  # rows R[7], R[8], R[9], each must be 1
+    solve = np.linalg.solve(ends[:, fixed], np.column_stack([np.ones(3), -ends[:, free]]))
+    to_f = np.zeros((SEGMENTS, 1 + len(free)))  # f = to_f @ [1, genes]
+    to_f[fixed] = solve
+    to_f[free, 1:] = np.eye(len(free))
+    interior = response[3:3 + INTERIOR] @ to_f
+    return interior[:, 0], interior[:, 1:]
+
+
+class ThirdDifferenceShape:
+    """Searched interior ratios, encoded by their third differences (module doc).
+
+    Parameters
+    ----------
+    columns : 1 (one shape for every joint) or dof
+    half_width : decoding range [-half_width, half_width] of every shape gene
+    """
+
+    def __init__(self, columns: int, half_width: float):
+        self.columns = columns
+        self.genes = len(SHAPE_SEGMENTS) * columns
+        self.low, self.high = np.full(self.genes, -half_width), np.full(self.genes, half_width)
+
+    def ratios(self, genes: np.ndarray) -> np.ndarray:
+        """(pop, 4 * columns) genes -> (pop, 4, columns) interior ratios."""
+        offset, matrix = third_difference_map()
+        per_column = genes.reshape(len(genes), self.columns, -1)  # (pop, columns, 4)
+        return np.swapaxes(offset + per_column @ matrix.T, 1, 2)
+
+
+class FixedShape:
+    """Interior ratios that are not searched.
+
+    Parameters
+    ----------
+    ratios : (4, columns)
+    """
+
+    genes = 0
+    low = high = np.zeros(0)
+
+    def __init__(self, ratios):
+        self.fixed = np.asarray(ratios, dtype=float)
+        self.columns = self.fixed.shape[1]
+
+    def ratios(self, genes: np.ndarray) -> np.ndarray:
+        return np.broadcast_to(self.fixed, (len(genes), *self.fixed.shape))
+
+
+class ClampedLayout:
+    """Rest-to-rest genome: shape genes (or none) + 9 time increments.
+
+    Parameters
+    ----------
+    shape : ThirdDifferenceShape or FixedShape
+    time_range : (low, high) s, decoding range of a time increment
+    """
+
+    def __init__(self, shape, time_range):
+        self.shape = shape
+        self.columns = shape.columns
+        times = CONTROL_POINTS - 1
+        self.low = np.concatenate([shape.low, np.full(times, time_range[0])])
+        self.high = np.concatenate([shape.high, np.full(times, time_range[1])])
+
+    def control_points(self, values: np.ndarray):
+        """Decoded genes (pop, genes) -> T (pop, 10) s and ratio control points R (pop, 10, columns)."""
+        ones = np.ones(self.columns)
+        R = bspline.clamped_control_points(0 * ones, ones, self.shape.ratios(values[:, :self.shape.genes]))
+        return bspline.time_control_points(values[:, self.shape.genes:]), R
+
+    def describe(self, values: np.ndarray) -> dict:
+        """The decoded genome of one individual, JSON-ready (times before any time scaling)."""
+        return {"interior_ratios": self.shape.ratios(values[None, :self.shape.genes])[0].tolist(),
+                "time_increments_s": values[self.shape.genes:].tolist()}
+
+
+class PathPointLayout:
+    """The paper's literal genome: 6 path-point ratios + 7 segment times, eq. (9).
+
+    Path points V_1 .. V_8 (ratios 0, r_2 .. r_7, 1) at times t_1 = 0, t_{k+1} = t_k + h_k are
+    interpolated by 10 control points P solving eq. (9). Eq. (9) is printed as
+    ``P = 6 M [0, V_1 .. V_8, 0]``; its interior rows (1, 4, 1) are the interpolation conditions
+    (P_k + 4 P_{k+1} + P_{k+2}) / 6 = V_k, so the equation that makes sense is
+    ``M P = 6 [0, V, 0]`` (the printed form omits the inverse). The boundary rows are read as
+    printed: ``6 P_1 - 6 P_2 = 0`` and ``-6 P_9 + 6 P_10 = 0``, i.e. P_1 = P_2, P_9 = P_10.
+    The same system gives the time control points from the path times. Since the same rows
+    apply to T and Q, the curve (t(u), q(u)) starts and ends along a straight line (dq/du and
+    dt/du, d2q/du2 and d2t/du2 are proportional there): the acceleration (eq. 13) is zero at
+    both ends, but the velocity is not, dq/dt(0) = (P_3 - P_1) / (T_3 - T_1) for Q and T: the
+    motion jumps from rest. The other reading an engineer might want, zero dq/du (P_1 = P_3),
+    is impossible for the time coordinate (it makes dt/du = 0 at u = 0, so eqs. 12-14 are
+    singular). One boundary row per end cannot give zero velocity and zero acceleration (that
+    needs P_1 = P_2 = P_3 = V_1, which pins the first path segment too), so this layout is not
+    rest-to-rest: the judge rejects its boundary, and that is the finding.
+
+    Parameters
+    ----------
+    ratio_range : (low, high) decoding range of a path-point ratio
+    time_range : (low, high) s, decoding range of a segment time
+    """
+
+    columns = 1
+
+    def __init__(self, ratio_range, time_range):
+        self.low = np.concatenate([np.full(SEGMENTS - 1, ratio_range[0]), np.full(SEGMENTS, time_range[0])])
+        self.high = np.concatenate([np.full(SEGMENTS - 1, ratio_range[1]), np.full(SEGMENTS, time_range[1])])
+
+    def control_points(self, values: np.ndarray):
+        """Decoded genes (pop, 13) -> T (pop, 10) s and ratio control points R (pop, 10, 1)."""
+        ratios, times = self.path_points(values)
+        return interpolate_path_points(times), interpolate_path_points(ratios)[:, :, None]
+
+    @staticmethod
+    def path_points(values: np.ndarray):
+        """(pop, 8) path-point ratios and (pop, 8) path times, s."""
+        count = len(values)
+        ratios = np.concatenate([np.zeros((count, 1)), values[:, :SEGMENTS - 1], np.ones((count, 1))], axis=1)
+        times = np.concatenate([np.zeros((count, 1)), np.cumsum(values[:, SEGMENTS - 1:], axis=1)], axis=1)
+        return ratios, times
+
+    def describe(self, values: np.ndarray) -> dict:
+        ratios, times = self.path_points(values[None])
+        return {"path_ratios": ratios[0].tolist(), "path_times_s": times[0].tolist()}
+
+
+def interpolation_matrix() -> np.ndarray:
+    """(10, 10) the matrix M of eq. (9): boundary rows (6, -6) and (-6, 6), interior (1, 4, 1)."""
+    matrix = np.zeros((CONTROL_POINTS, CONTROL_POINTS))
+    matrix[0, :2] = 6.0, -6.0
+    matrix[-1, -2:] = -6.0, 6.0
+    for row in range(1, CONTROL_POINTS - 1):
+        matrix[row, row - 1:row + 2] = 1.0, 4.0, 1.0
+    return matrix
+
+
+def interpolate_path_points(V) -> np.ndarray:
+    """Control points through 8 path points by eq. (9) (reading: :class:`PathPointLayout`).
+
+    Parameters
+    ----------
+    V : (..., 8) path points of one coordinate (times in s, ratios, or angles in rad) along
+        the last axis
+
+    Returns
+    -------
+    (..., 10) control points, same unit
+    """
+    right = 6 * np.linalg.inv(interpolation_matrix())[:, 1:-1]  # (10, 8)
+    return np.asarray(V, dtype=float) @ right.T
+
+
+@dataclass(frozen=True)
+class BSplineSearchOptions:
+    """Options shared by every B-spline GA planner (the paper's values where it has them).
+
+    Attributes
+    ----------
+    population, generations : GA size; population x generations fitness evaluations
+    crossover, mutation : base probabilities of eq. (17)
+    bits : bits per gene
+    coding : "gray" or "binary" coding of the genes
+    K, K_t, K_V, K_A, K_J : coefficients of eqs. (15)-(16)
+    samples : u samples per segment (both ends included) of the method's own limit check
+    margin : relative safety margin of that check (critical values = limits x (1 - margin))
+    time_scaling : scale every individual's time law onto the limits (module doc)
+    time_range : (low, high) decoding range of the time genes, in units of D*/7 (module doc)
+    """
+
+    population: int = 100
+    generations: int = 100
+    crossover: float = 0.6
+    mutation: float = 0.01
+    bits: int = 10
+    coding: Literal["gray", "binary"] = "gray"
+    K: float = 100.0
+    K_t: float = 100.0
+    K_V: float = 10.0
+    K_A: float = 10.0
+    K_J: float = 1.0
+    samples: int = 16
+    margin: float = 1e-3
+    time_scaling: bool = True
+    time_range: tuple[float, float] = (0.5, 2.0)
+
+
+@dataclass(frozen=True)
+class BSplineGAOptions(BSplineSearchOptions):
+    """Options of ``bspline-ga``: the shared ones, ``shape_range`` and ``per_joint``."""
+
+    time_range: tuple[float, float] = (0.95, 1.05)
+    shape_range: float = 0.2
+    per_joint: bool = False
+
+
+@dataclass(frozen=True)
+class BSplineRandomOptions(BSplineSearchOptions):
+    """Options of ``bspline-random``: the shared ones and the range the ratios are drawn from."""
+
+    ratio_range: tuple[float, float] = (0.0, 1.0)
+
+
+@dataclass(frozen=True)
+class BSplineGAPaperOptions(BSplineSearchOptions):
+    """Options of ``bspline-ga-paper``: the paper's choices (binary coding, no time scaling)."""
+
+    coding: Literal["gray", "binary"] = "binary"
+    time_scaling: bool = False
+    ratio_range: tuple[float, float] = (0.0, 1.0)
+
+
+def check_search_options(options: BSplineSearchOptions) -> None:
+    """Raise ValueError naming the first option outside its meaningful range."""
+    low, high = options.time_range
+    if options.samples < 3:
+        raise ValueError(f"samples must be >= 3, got {options.samples}")
+    if not 0 <= options.margin < 1:
+        raise ValueError(f"margin must be in [0, 1), got {options.margin}")
+    if not 0 < low <= high:
+        raise ValueError(f"time_range must satisfy 0 < low <= high, got {options.time_range}")
+    if getattr(options, "shape_range", 1.0) <= 0:
+        raise ValueError(f"shape_range must be positive, got {options.shape_range}")
+
+
+class BSplineGAPlanner:
+    """Time-optimal trajectory by the paper's GA over the clamped 7-segment B-spline (``bspline-ga``)."""
+
+    name = "bspline-ga"
+    stochastic = True
+    Options = BSplineGAOptions
+
+    def __init__(self, **options):
+        self.options = build_options(self.Options, options)
+
+    def layout(self, problem: Problem, time_range, rng: np.random.Generator):
+        """The genome layout for ``problem``; ``time_range`` is already in s."""
+        columns = problem.dof if self.options.per_joint else 1
+        return ClampedLayout(ThirdDifferenceShape(columns, self.options.shape_range), time_range)
+
+    def plan(self, problem: Problem, seed: int = 0) -> Plan:
+        start = time.perf_counter()
+        options = self.options
+        try:
+            settings = ga.GASettings(options.population, options.generations, options.crossover,
+                                     options.mutation, options.bits, options.coding)
+            check_search_options(options)
+        except ValueError as error:
+            return Plan(None, time.perf_counter() - start, PlanStatus.FAILED, {}, str(error))
+        nominal = float(np.max(minimum_durations(problem))) / SEGMENTS
+        if nominal <= 0:
+            return Plan(None, time.perf_counter() - start, PlanStatus.FAILED, {},
+                        "q_start equals q_goal: there is no motion to time")
+        rng = np.random.default_rng(seed)
+        layout = self.layout(problem, (options.time_range[0] * nominal, options.time_range[1] * nominal), rng)
+        fitness = PenaltyFitness(problem, layout, options)
+        result = ga.run(fitness, layout.low, layout.high, settings, rng)
+        feasible = result.best_feasible_values is not None
+        winner = result.best_feasible_values if feasible else result.best_values
+        T, R = fitness.control_points(winner[None])
+        trajectory = bspline.ParametricBSplineTrajectory(T[0], problem.q_start + R[0] * problem.displacement)
+        stats = {
+            "history": {"best_fitness": result.history_fitness.tolist(),
+                        "best_duration_s": PenaltyFitness.durations(fitness.control_points(result.history_values)[0]).tolist()},
+            "evaluations": result.evaluations,
+            "genome": layout.describe(winner),
+            "time_scale": float(PenaltyFitness.durations(T)[0]
+                                / PenaltyFitness.durations(layout.control_points(winner[None])[0])[0]),
+            "fitness": result.best_feasible_fitness if feasible else result.best_fitness,
+            "feasible_by_own_check": feasible,
+            "decoding_ranges": {"low": layout.low.tolist(), "high": layout.high.tolist()},
+        }
+        message = "" if feasible else "no individual met the limits by the method's own check; returning the fittest"
+        return Plan(trajectory, time.perf_counter() - start, PlanStatus.OK, stats, message)
+
+
+class BSplineGAPaperPlanner(BSplineGAPlanner):
+    """The paper's literal eq. (9) path-point interpolation (``bspline-ga-paper``); not rest-to-rest."""
+
+    name = "bspline-ga-paper"
+    Options = BSplineGAPaperOptions
+
+    def layout(self, problem, time_range, rng):
+        return PathPointLayout(self.options.ratio_range, time_range)
+
+
+class BSplineUniformPlanner(BSplineGAPlanner):
+    """Interior control points at uniformly spaced ratios, only times searched (``bspline-uniform``)."""
+
+    name = "bspline-uniform"
+    Options = BSplineSearchOptions
+
+    def layout(self, problem, time_range, rng):
+        ratios = np.arange(1, INTERIOR + 1)[:, None] / (INTERIOR + 1)
+        return ClampedLayout(FixedShape(ratios), time_range)
+
+
+class BSplineRandomPlanner(BSplineGAPlanner):
+    """Interior control-point ratios drawn from the seed, only times searched (``bspline-random``)."""
+
+    name = "bspline-random"
+    Options = BSplineRandomOptions
+
+    def layout(self, problem, time_range, rng):
+        low, high = self.options.ratio_range
+        return ClampedLayout(FixedShape(rng.uniform(low, high, size=(INTERIOR, 1))), time_range)
+
+
+class PenaltyFitness:
+    """Eqs. (15)-(16) over a population, with the method's own feasibility check.
+
+    Parameters
+    ----------
+    problem : Problem
+    layout : ClampedLayout or PathPointLayout
+    options : BSplineSearchOptions
+
+    Call it with decoded genes (pop, genes) to get (fitness (pop,), feasible (pop,) bool).
+    """
+
+    def __init__(self, problem: Problem, layout, options: BSplineSearchOptions):
+        self.layout = layout
+        self.options = options
+        self.scale = np.abs(problem.displacement)  # ratio derivatives -> joint derivatives
+        self.critical = [np.rad2deg(limit) * (1 - options.margin)
+                         for limit in (problem.velocity, problem.acceleration, problem.jerk)]
+        self.weights = (options.K_V, options.K_A, options.K_J)
+
+    @staticmethod
+    def durations(T: np.ndarray) -> np.ndarray:
+        """(pop,) s, the sum of the segment times."""
+        knots = bspline.knot_times(T)
+        return knots[:, -1] - knots[:, 0]
+
+    def evaluate(self, values: np.ndarray):
+        """T (pop, n) s (time-scaled if the option says so), R (pop, n, columns), fitness, feasible."""
+        T, R = self.layout.control_points(values)
+        extrema = bspline.population_extrema(T, R, self.options.samples)
+        maxima = [np.rad2deg(extremum * self.scale) for extremum in extrema]  # (pop, dof) deg/s^k
+        monotone = bspline.is_time_monotone(T)
+        if self.options.time_scaling:
+            with np.errstate(invalid="ignore", divide="ignore"):
+                factor = np.max([np.max(m / c, axis=1) ** (1 / k)
+                                 for k, (m, c) in enumerate(zip(maxima, self.critical), start=1)], axis=0)
+            factor = np.where(np.isfinite(factor) & (factor > 0), factor * (1 + 1e-9), np.inf)
+            T = T * factor[:, None]
+            maxima = [m / factor[:, None] ** k for k, m in enumerate(maxima, start=1)]
+        penalty = np.zeros(len(values))
+        within = monotone.copy()
+        for maximum, critical, weight in zip(maxima, self.critical, self.weights):
+            exceeded = maximum > critical
+            penalty += weight * np.sum(np.where(exceeded, maximum, 0.0), axis=1)
+            within &= ~np.any(exceeded, axis=1)
+        with np.errstate(invalid="ignore"):
+            fitness = self.options.K / (self.options.K_t * self.durations(T) + penalty)
+        fitness = np.where(np.isfinite(fitness) & monotone, fitness, 0.0)
+        return T, R, fitness, within & np.isfinite(fitness) & (fitness > 0)
+
+    def control_points(self, values: np.ndarray):
+        """T (pop, n) s and R (pop, n, columns) as judged (time-scaled if the option says so)."""
+        T, R, _, _ = self.evaluate(values)
+        return T, R
+
+    def __call__(self, values: np.ndarray):
+        _, _, fitness, feasible = self.evaluate(values)
+        return fitness, feasible

@@ -1,0 +1,168 @@
+"""Drake's KinematicTrajectoryOptimization: a B-spline path and its duration, optimised together.
+
+The trajectory is ``q(t) = r(t / T)`` with ``r`` a clamped uniform B-spline of ``order`` with
+``control_points`` control points (joint space, ``num_positions = dof``) and ``T`` a decision
+variable. The program minimises ``T`` subject to
+
+- ``r(0) = q_start``, ``r(1) = q_goal`` and zero path velocity and acceleration at both ends
+  (hence zero joint velocity and acceleration: rest to rest);
+- joint position, velocity, acceleration and jerk bounds (Drake's ``Add*Bounds``): these bound
+  the control points of the derivative splines, which by the convex-hull property bounds the
+  derivatives at every time, not only at samples.
+
+The path is searched freely (every control point of every joint), not only along the straight
+joint line. The initial guess is the straight line with clamped ends, its duration the shortest
+for which that line satisfies the bounds (the same convex-hull test): a feasible start.
+
+``Plan.stats``: ``solver`` (Drake's solver name), ``success``, ``solution_result`` (Drake's
+SolutionResult), ``solver_status`` (SNOPT's exit code or IPOPT's status), ``initial_duration_s``,
+``order``, ``control_points``. Drake's solver details carry no iteration count. A solver failure
+is a FAILED plan with that status.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+from typing import Literal
+
+import numpy as np
+
+from methods.options import build_options
+from methods.plan import Plan, PlanStatus
+from methods.problem import Problem
+
+# pydrake is imported where it is used: importing it costs ~0.5 s, which every `import methods`
+# would otherwise pay
+
+#: the shortest duration of the initial guess, s (a motion of zero length still needs T > 0)
+_MIN_GUESS_DURATION = 1e-3
+
+
+@dataclass(frozen=True)
+class DrakeKtoOptions:
+    """Options of :class:`DrakeKtoPlanner`.
+
+    Attributes
+    ----------
+    order : B-spline order (4 = cubic, piecewise-constant jerk); at least 4
+    control_points : number of B-spline control points; at least ``order``
+    solver : "snopt" or "ipopt"; None (the default) is SNOPT where Drake's build has it, else IPOPT
+    """
+
+    order: int = 4
+    control_points: int = 10
+    solver: Literal["snopt", "ipopt"] | None = None
+
+
+class DrakeKtoPlanner:
+    """Minimum-duration B-spline trajectory by ``pydrake.planning.KinematicTrajectoryOptimization``."""
+
+    name = "drake-kto"
+    stochastic = False
+    Options = DrakeKtoOptions
+
+    def __init__(self, **options):
+        self.options = build_options(DrakeKtoOptions, options)
+        if self.options.order < 4:
+            raise ValueError(f"option 'order': a jerk bound needs order >= 4, got {self.options.order}")
+        if self.options.control_points < self.options.order:
+            raise ValueError(f"option 'control_points': at least the order ({self.options.order}), "
+                             f"got {self.options.control_points}")
+        from pydrake.solvers import IpoptSolver, SnoptSolver
+
+        name = self.options.solver or ("snopt" if SnoptSolver().available() else "ipopt")
+        self._solver = {"snopt": SnoptSolver, "ipopt": IpoptSolver}[name]()
+        if not (self._solver.available() and self._solver.enabled()):
+            raise ValueError(f"option 'solver': {name} is not available in this Drake build")
+
+    def plan(self, problem: Problem, seed: int = 0) -> Plan:
+        start = time.perf_counter()
+        guess = straight_line_guess(problem, self.options.order, self.options.control_points)
+        optimization = self._program(problem, guess)
+        result = self._solver.Solve(optimization.prog())
+        stats = {"solver": result.get_solver_id().name(), "success": bool(result.is_success()),
+                 "solution_result": result.get_solution_result().name,
+                 "solver_status": _solver_status(result.get_solver_details()),
+                 "initial_duration_s": guess.end_time(),
+                 "order": self.options.order, "control_points": self.options.control_points}
+        if not result.is_success():
+            return Plan(None, time.perf_counter() - start, PlanStatus.FAILED, stats,
+                        f"{stats['solver']} failed: {stats['solution_result']} (status {stats['solver_status']})")
+        trajectory = DrakeBsplineTrajectory(optimization.ReconstructTrajectory(result))
+        return Plan(trajectory, time.perf_counter() - start, PlanStatus.OK, stats)
+
+    def _program(self, problem: Problem, guess: BsplineTrajectory) -> KinematicTrajectoryOptimization:
+        """The optimisation program of ``problem``, starting from ``guess``."""
+        from pydrake.planning import KinematicTrajectoryOptimization
+
+        optimization = KinematicTrajectoryOptimization(problem.dof, self.options.control_points,
+                                                       self.options.order)
+        limits = problem.robot.limits
+        rest = np.zeros(problem.dof)
+        optimization.AddDurationCost(1.0)
+        optimization.AddPositionBounds(limits.position_lower, limits.position_upper)
+        optimization.AddVelocityBounds(-problem.velocity, problem.velocity)
+        optimization.AddAccelerationBounds(-problem.acceleration, problem.acceleration)
+        optimization.AddJerkBounds(-problem.jerk, problem.jerk)
+        for s, q in ((0.0, problem.q_start), (1.0, problem.q_goal)):
+            optimization.AddPathPositionConstraint(q, q, s)
+            optimization.AddPathVelocityConstraint(rest, rest, s)
+            optimization.AddPathAccelerationConstraint(rest, rest, s)
+        optimization.SetInitialGuess(guess)
+        return optimization
+
+
+def straight_line_guess(problem: Problem, order: int, count: int) -> BsplineTrajectory:
+    """The straight joint line as a clamped-uniform B-spline, at rest at both ends, with the
+    shortest duration whose derivative control points satisfy the problem's limits.
+
+    The first three control points are ``q_start``, the last three ``q_goal`` (zero velocity and
+    acceleration at the ends), the others evenly spaced between. The derivative control points
+    of a spline on [0, T] scale as 1/T, 1/T^2, 1/T^3, which gives that duration in closed form.
+
+    Returns
+    -------
+    BsplineTrajectory on [0, T], T in s
+    """
+    from pydrake.math import BsplineBasis, KnotVectorType
+    from pydrake.trajectories import BsplineTrajectory
+
+    ratios = np.clip((np.arange(count) - 2.0) / max(count - 5, 1), 0.0, 1.0)
+    points = [(problem.q_start + r * problem.displacement).reshape(-1, 1) for r in ratios]
+    unit = BsplineTrajectory(BsplineBasis(order, count, KnotVectorType.kClampedUniform, 0.0, 1.0), points)
+    peaks = [np.max(np.abs(np.hstack(unit.MakeDerivative(k).control_points())), axis=1) for k in (1, 2, 3)]
+    duration = max(np.max(peaks[0] / problem.velocity), np.max(np.sqrt(peaks[1] / problem.acceleration)),
+                   np.max(np.cbrt(peaks[2] / problem.jerk)), _MIN_GUESS_DURATION)
+    basis = BsplineBasis(order, count, KnotVectorType.kClampedUniform, 0.0, float(duration))
+    return BsplineTrajectory(basis, points)
+
+
+def _solver_status(details) -> int | str:
+    """SNOPT's exit code (``info``) or IPOPT's status string from Drake's solver details."""
+    if hasattr(details, "info"):
+        return int(details.info)
+    return details.ConvertStatusToString()
+
+
+class DrakeBsplineTrajectory:
+    """A Drake ``BsplineTrajectory`` in time under the Trajectory protocol.
+
+    The derivative splines are built once; ``evaluate`` calls Drake's ``vector_values`` on them.
+    Breakpoints are the distinct interior knot times.
+
+    Parameters
+    ----------
+    trajectory : BsplineTrajectory, dof rows, one column, on [0, duration] s
+    """
+
+    def __init__(self, trajectory: BsplineTrajectory):
+        self.bspline = trajectory
+        self._derivatives = [trajectory] + [trajectory.MakeDerivative(k) for k in (1, 2, 3)]
+        self.duration = float(trajectory.end_time() - trajectory.start_time())
+        knots = np.unique(trajectory.basis().knots())
+        self.breakpoints = knots[(knots > knots[0]) & (knots < knots[-1])]
+
+    def evaluate(self, t):
+        t = np.asarray(t, dtype=float)
+        return tuple(derivative.vector_values(t).T for derivative in self._derivatives)

@@ -1,0 +1,128 @@
+"""The paper's GA planners over the B-spline (methods/bspline_ga.py), on tiny budgets."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import bench
+from bench.judge import judge
+from bench.lower_bound import per_joint_minimum_durations
+from methods import REGISTRY, Problem, bspline
+from methods import bspline_ga as bg
+
+TINY = dict(population=16, generations=8)
+
+
+def test_closed_form_minimum_durations_equal_ruckigs(paper_problem, robot):
+    np.testing.assert_allclose(bg.minimum_durations(paper_problem), per_joint_minimum_durations(paper_problem), rtol=1e-6)
+    rng = np.random.default_rng(0)
+    for _ in range(5):  # all three S-curve cases appear among random moves
+        problem = Problem(robot, rng.uniform(-3, 3, 6), rng.uniform(-3, 3, 6))
+        np.testing.assert_allclose(bg.minimum_durations(problem), per_joint_minimum_durations(problem), rtol=1e-6)
+
+
+def test_shape_genes_are_the_third_differences_and_the_ends_stay_clamped():
+    genes = np.random.default_rng(1).uniform(-0.2, 0.2, (3, 4))
+    ratios = bg.ThirdDifferenceShape(1, 0.2).ratios(genes)  # (3, 4, 1)
+    R = bspline.clamped_control_points(np.zeros(1), np.ones(1), ratios)[:, :, 0]
+    third = R[:, 3:] - 3 * R[:, 2:-1] + 3 * R[:, 1:-2] - R[:, :-3]
+    np.testing.assert_allclose(third[:, list(bg.SHAPE_SEGMENTS)], genes, atol=1e-12)
+
+
+def test_eq_9_interpolates_the_path_points():
+    V = np.array([0.0, 0.1, 0.3, 0.5, 0.6, 0.8, 0.9, 1.0])
+    P = bg.interpolate_path_points(V)
+    np.testing.assert_allclose(bspline.knot_times(P), V, atol=1e-12)  # (P_k + 4 P_k+1 + P_k+2) / 6 = V_k
+    assert P[0] == pytest.approx(P[1]) and P[-1] == pytest.approx(P[-2])  # boundary rows as printed
+
+
+def test_fitness_is_eq_15_with_the_penalty_of_eq_16_in_degrees(paper_problem):
+    options = bg.BSplineGAOptions(time_scaling=False, margin=0.0, samples=64)
+    nominal = np.max(bg.minimum_durations(paper_problem)) / bg.SEGMENTS
+    layout = bg.ClampedLayout(bg.ThirdDifferenceShape(1, 0.2), (0.5 * nominal, 2 * nominal))
+    fitness = bg.PenaltyFitness(paper_problem, layout, options)
+    values = np.concatenate([np.zeros(4), np.full(9, 0.8 * nominal)])[None]  # fast: violates limits
+    T, R = layout.control_points(values)
+    trajectory = bspline.ParametricBSplineTrajectory(T[0], paper_problem.q_start + R[0] * paper_problem.displacement)
+    t = np.linspace(0, trajectory.duration, 20001)
+    maxima = [np.rad2deg(np.max(np.abs(x), axis=0)) for x in trajectory.evaluate(t)[1:]]
+    critical = [np.rad2deg(x) for x in (paper_problem.velocity, paper_problem.acceleration, paper_problem.jerk)]
+    penalty = sum(k * np.sum(np.where(m > c, m, 0.0)) for k, m, c in zip((10, 10, 1), maxima, critical))
+    assert penalty > 0
+    found, feasible = fitness(values)
+    assert found[0] == pytest.approx(100 / (100 * trajectory.duration + penalty), rel=1e-3)
+    assert not feasible[0]
+
+
+def test_bspline_ga_plan_carries_history_and_genome(paper_problem):
+    plan = REGISTRY["bspline-ga"](**TINY).plan(paper_problem, seed=3)
+    assert plan.status.value == "ok"
+    history = plan.stats["history"]
+    assert len(history["best_fitness"]) == len(history["best_duration_s"]) == 8
+    assert plan.stats["evaluations"] == 16 * 8
+    assert np.array(plan.stats["genome"]["interior_ratios"]).shape == (4, 1)
+    assert len(plan.stats["genome"]["time_increments_s"]) == 9
+    assert history["best_duration_s"][-1] == pytest.approx(plan.trajectory.duration)
+    assert plan.stats["feasible_by_own_check"]
+
+
+def test_bspline_ga_is_seeded(paper_problem):
+    planner = REGISTRY["bspline-ga"](**TINY)
+    first, again, other = (planner.plan(paper_problem, seed=s) for s in (7, 7, 8))
+    assert first.trajectory.duration == again.trajectory.duration
+    np.testing.assert_array_equal(first.trajectory.Q, again.trajectory.Q)
+    assert first.trajectory.duration != other.trajectory.duration
+
+
+@pytest.mark.parametrize("name, options", [("bspline-ga", {}), ("bspline-ga", {"per_joint": True}),
+                                           ("bspline-ga", {"time_scaling": False, "time_range": (0.9, 1.6)}),
+                                           ("bspline-uniform", {}), ("bspline-random", {})])
+def test_feasible_by_own_check_means_feasible_for_the_judge(paper_problem, name, options):
+    plan = REGISTRY[name](**TINY, **options).plan(paper_problem, seed=1)
+    verdict = judge(paper_problem, plan.trajectory)
+    assert plan.stats["feasible_by_own_check"]
+    assert verdict.feasible, verdict.reasons
+    assert verdict.duration_s >= bench.lower_bound(paper_problem)
+
+
+def test_per_joint_gives_every_joint_its_own_ratios(paper_problem):
+    plan = REGISTRY["bspline-ga"](**TINY, per_joint=True).plan(paper_problem, seed=0)
+    ratios = np.array(plan.stats["genome"]["interior_ratios"])
+    assert ratios.shape == (4, paper_problem.dof)
+    assert len(plan.stats["decoding_ranges"]["low"]) == 4 * paper_problem.dof + 9
+
+
+def test_uniform_and_random_path_points(paper_problem):
+    uniform = REGISTRY["bspline-uniform"](**TINY).plan(paper_problem, seed=0)
+    np.testing.assert_allclose(np.array(uniform.stats["genome"]["interior_ratios"])[:, 0], [0.2, 0.4, 0.6, 0.8])
+    planner = REGISTRY["bspline-random"](**TINY)
+    ratios = [np.array(planner.plan(paper_problem, seed=s).stats["genome"]["interior_ratios"]) for s in (0, 0, 1)]
+    np.testing.assert_array_equal(ratios[0], ratios[1])
+    assert not np.array_equal(ratios[0], ratios[2])
+
+
+def test_the_literal_paper_version_jumps_from_rest(paper_problem):
+    plan = REGISTRY["bspline-ga-paper"](**TINY).plan(paper_problem, seed=0)
+    verdict = judge(paper_problem, plan.trajectory)
+    assert not verdict.feasible and "boundary" in verdict.violated
+    _, qd, qdd, _ = plan.trajectory.evaluate(np.array([0.0]))
+    assert np.max(np.abs(qd)) > 1e-3  # a velocity jump at the start ...
+    np.testing.assert_allclose(qdd, 0.0, atol=1e-9)  # ... with zero acceleration (module doc)
+    assert len(plan.stats["genome"]["path_ratios"]) == 8
+
+
+def test_stochastic_and_options_are_checked():
+    for name in ("bspline-ga", "bspline-ga-paper", "bspline-uniform", "bspline-random"):
+        assert REGISTRY[name].stochastic
+    with pytest.raises(ValueError, match="unknown option"):
+        REGISTRY["bspline-uniform"](per_joint=True)
+    with pytest.raises(ValueError):
+        REGISTRY["bspline-ga"](population="many")
+
+
+@pytest.mark.parametrize("options", [dict(population=1), dict(samples=2), dict(margin=1.0),
+                                     dict(time_range=(0.0, 1.0)), dict(shape_range=-0.1)])
+def test_bad_settings_give_a_failed_plan(paper_problem, options):
+    plan = REGISTRY["bspline-ga"](**options).plan(paper_problem)
+    assert plan.status.value == "failed" and plan.trajectory is None and plan.message

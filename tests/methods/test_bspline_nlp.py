@@ -1,0 +1,120 @@
+"""bspline-nlp: the optimum of the GA's B-spline family, judge-feasible, never worse than the GA."""
+
+from __future__ import annotations
+
+import pytest
+
+from bench import judge, lower_bound
+from methods import REGISTRY, PlanStatus, Problem
+from methods.bspline_ga import BSplineGAPlanner
+from methods.bspline_nlp import BsplineNlpPlanner
+
+#: joint 1 limits this motion (a 4 rad swing at its velocity limit), not joint 4 as in the paper's task
+JOINT1_TASK = ([-2.0, 0.3, 1.0, 0.0, 1.0, 0.0], [2.0, 0.6, 0.5, 0.5, 0.2, 1.0])
+#: a short move, far below the velocity and acceleration limits
+SHORT_TASK = ([0.1, 0.2, 0.3, 0.0, 0.5, 0.0], [0.12, 0.17, 0.32, 0.01, 0.5, -0.03])
+#: the optimum of the 7-segment family on the paper's task with the default 1e-3 margin, s
+PAPER_OPTIMUM = 3.5644
+#: a small GA budget for the tests
+SMALL_GA = {"ga_population": 20, "ga_generations": 10}
+
+
+@pytest.fixture(scope="module")
+def planner():
+    """One planner for the module: its CasADi problem is built once, on the first plan."""
+    return BsplineNlpPlanner()
+
+
+@pytest.fixture(scope="module", params=["paper", "joint1", "short"])
+def problem(request, robot, paper_problem):
+    tasks = {"joint1": JOINT1_TASK, "short": SHORT_TASK}
+    return paper_problem if request.param == "paper" else Problem(robot, *tasks[request.param])
+
+
+def test_registered_and_deterministic_by_default():
+    assert REGISTRY["bspline-nlp"] is BsplineNlpPlanner
+    assert BsplineNlpPlanner.stochastic is False
+    assert BsplineNlpPlanner().stochastic is False
+    assert BsplineNlpPlanner(init="ga").stochastic is True
+
+
+def test_paper_task_reaches_the_family_optimum(planner, paper_problem):
+    plan = planner.plan(paper_problem)
+    assert plan.status is PlanStatus.OK, plan.message
+    assert plan.stats["ipopt_status"] == "Solve_Succeeded"
+    assert plan.stats["iterations"] > 0 and plan.stats["build_time_s"] > 0
+    verdict = judge(paper_problem, plan.trajectory)
+    assert verdict.feasible, verdict.reasons
+    assert verdict.duration_s == pytest.approx(PAPER_OPTIMUM, rel=1e-3)
+    assert verdict.duration_s <= plan.stats["common_time_duration_s"] <= plan.stats["initial_duration_s"]
+
+
+def test_limits_hold_on_the_whole_trajectory_and_the_bound_holds(planner, problem):
+    """Not only at the NLP's samples: the judge's dense sampling sees every ratio <= 1."""
+    plan = planner.plan(problem)
+    verdict = judge(problem, plan.trajectory)
+    assert verdict.feasible, verdict.reasons
+    assert max(verdict.max_ratio.values()) <= 1.0
+    assert verdict.duration_s >= lower_bound(problem)
+    assert verdict.duration_s <= 1.03 * lower_bound(problem)
+
+
+def test_the_solver_is_built_once_and_problem_data_are_parameters(planner, paper_problem, robot):
+    first = planner.plan(paper_problem)
+    other = planner.plan(Problem(robot, *SHORT_TASK))
+    again = planner.plan(paper_problem)
+    assert not other.stats["built_now"] and not again.stats["built_now"]
+    assert other.stats["build_time_s"] == first.stats["build_time_s"]
+    assert other.trajectory.duration < 1.0 < first.trajectory.duration
+    assert again.trajectory.duration == first.trajectory.duration
+    assert planner.plan(paper_problem, seed=7).trajectory.duration == first.trajectory.duration
+
+
+def test_twenty_segments_come_within_half_a_percent_of_the_bound(paper_problem):
+    plan = BsplineNlpPlanner(segments=20).plan(paper_problem)
+    verdict = judge(paper_problem, plan.trajectory)
+    bound = lower_bound(paper_problem)
+    assert verdict.feasible, verdict.reasons
+    assert bound <= verdict.duration_s <= 1.005 * bound
+
+
+def test_a_free_path_per_joint_is_no_slower(planner, paper_problem):
+    shared = planner.plan(paper_problem).trajectory.duration
+    plan = BsplineNlpPlanner(per_joint=True).plan(paper_problem)
+    verdict = judge(paper_problem, plan.trajectory)
+    assert verdict.feasible, verdict.reasons
+    assert verdict.duration_s <= shared * (1 + 1e-6)
+
+
+@pytest.mark.parametrize("seed", [0, 1])
+def test_polishing_the_ga_never_loses_to_the_ga(paper_problem, seed):
+    plan = BsplineNlpPlanner(init="ga", **SMALL_GA).plan(paper_problem, seed=seed)
+    ga = BSplineGAPlanner(population=20, generations=10).plan(paper_problem, seed=seed)
+    assert plan.stats["ga_duration_s"] == ga.trajectory.duration  # the same GA run
+    verdict = judge(paper_problem, plan.trajectory)
+    assert verdict.feasible, verdict.reasons
+    assert lower_bound(paper_problem) <= verdict.duration_s <= plan.stats["ga_duration_s"]
+    again = BsplineNlpPlanner(init="ga", **SMALL_GA).plan(paper_problem, seed=seed)
+    assert again.trajectory.duration == plan.trajectory.duration
+
+
+def test_an_ipopt_failure_is_a_failed_plan(paper_problem):
+    plan = BsplineNlpPlanner(max_iter=1).plan(paper_problem)
+    assert plan.status is PlanStatus.FAILED
+    assert plan.trajectory is None
+    assert plan.stats["ipopt_status"] == "Maximum_Iterations_Exceeded"
+    assert "Maximum_Iterations_Exceeded" in plan.message
+
+
+@pytest.mark.parametrize("options, words", [
+    ({"segments": 3}, "segments"),
+    ({"samples": 1}, "samples"),
+    ({"margin": 1.0}, "margin"),
+    ({"tolerance": 0.0}, "tolerance"),
+    ({"init": "random"}, "init"),
+    ({"init": "ga", "segments": 20}, "segments=7"),
+    ({"knots": 7}, "unknown option 'knots'"),
+])
+def test_bad_options_are_rejected(options, words):
+    with pytest.raises(ValueError, match=words):
+        BsplineNlpPlanner(**options)

@@ -1,0 +1,92 @@
+"""Drake's KinematicTrajectoryOptimization: judge-feasible, never below the bound, failures as plans."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from bench import judge, lower_bound
+from methods import REGISTRY, PlanStatus, Problem
+from methods.drake_kto import DrakeBsplineTrajectory, DrakeKtoPlanner, straight_line_guess
+
+#: joint 1 limits this motion (a 4 rad swing at its velocity limit), not joint 4 as in the paper's task
+JOINT1_TASK = ([-2.0, 0.3, 1.0, 0.0, 1.0, 0.0], [2.0, 0.6, 0.5, 0.5, 0.2, 1.0])
+#: a short move, far below the velocity and acceleration limits
+SHORT_TASK = ([0.1, 0.2, 0.3, 0.0, 0.5, 0.0], [0.12, 0.17, 0.32, 0.01, 0.5, -0.03])
+
+
+@pytest.fixture(scope="module", params=["paper", "joint1", "short"])
+def problem(request, robot, paper_problem):
+    tasks = {"joint1": JOINT1_TASK, "short": SHORT_TASK}
+    return paper_problem if request.param == "paper" else Problem(robot, *tasks[request.param])
+
+
+def test_registered_and_deterministic():
+    assert REGISTRY["drake-kto"] is DrakeKtoPlanner
+    assert DrakeKtoPlanner.stochastic is False
+
+
+def test_judge_feasible_and_no_faster_than_the_bound(problem):
+    plan = DrakeKtoPlanner().plan(problem)
+    assert plan.status is PlanStatus.OK, plan.message
+    assert plan.stats["success"] and plan.stats["solution_result"] == "kSolutionFound"
+    verdict = judge(problem, plan.trajectory)
+    assert verdict.feasible, verdict.reasons
+    assert verdict.duration_s >= lower_bound(problem)
+    assert verdict.duration_s < plan.stats["initial_duration_s"]  # it improved on its start
+
+
+def test_paper_task_with_snopt_and_ipopt(paper_problem):
+    snopt = DrakeKtoPlanner(solver="snopt").plan(paper_problem)
+    ipopt = DrakeKtoPlanner(solver="ipopt").plan(paper_problem)
+    assert (snopt.stats["solver"], ipopt.stats["solver"]) == ("SNOPT", "Ipopt")
+    assert ipopt.stats["solver_status"] == "Success"
+    assert ipopt.trajectory.duration == pytest.approx(snopt.trajectory.duration, rel=1e-6)
+    assert judge(paper_problem, ipopt.trajectory).feasible
+    assert snopt.trajectory.duration < 3.6  # it searches the path: faster than the GA's line
+
+
+def test_twenty_control_points_come_within_half_a_percent_of_the_bound(paper_problem):
+    plan = DrakeKtoPlanner(control_points=20).plan(paper_problem)
+    verdict = judge(paper_problem, plan.trajectory)
+    bound = lower_bound(paper_problem)
+    assert verdict.feasible, verdict.reasons
+    assert bound <= verdict.duration_s <= 1.005 * bound
+
+
+def test_trajectory_wraps_the_bspline_with_its_knots_as_breakpoints(paper_problem):
+    trajectory = DrakeKtoPlanner().plan(paper_problem).trajectory
+    assert len(trajectory.breakpoints) == 10 - 4  # interior knots of a clamped uniform spline
+    t = np.linspace(0.0, trajectory.duration, 7)
+    q, qd, qdd, qddd = trajectory.evaluate(t)
+    assert q.shape == qddd.shape == (7, 6)
+    for k, value in enumerate((q, qd, qdd, qddd)):
+        expected = np.column_stack([trajectory.bspline.EvalDerivative(time, k) for time in t]).T
+        np.testing.assert_allclose(value, expected, atol=1e-12)
+
+
+def test_initial_guess_is_the_feasible_straight_line_at_rest(paper_problem):
+    guess = straight_line_guess(paper_problem, order=4, count=10)
+    verdict = judge(paper_problem, DrakeBsplineTrajectory(guess))
+    assert verdict.feasible, verdict.reasons
+    assert max(verdict.max_ratio.values()) > 0.999  # the shortest duration the line allows
+
+
+def test_an_impossible_spline_is_a_failed_plan(paper_problem):
+    """Five control points cannot start and end at rest at two different configurations."""
+    plan = DrakeKtoPlanner(control_points=5).plan(paper_problem)
+    assert plan.status is PlanStatus.FAILED
+    assert plan.trajectory is None
+    assert plan.stats["success"] is False
+    assert plan.stats["solution_result"] in plan.message
+
+
+@pytest.mark.parametrize("options, words", [
+    ({"order": 3}, "order"),
+    ({"control_points": 3}, "control_points"),
+    ({"solver": "cplex"}, "solver"),
+    ({"points": 10}, "unknown option 'points'"),
+])
+def test_bad_options_are_rejected(options, words):
+    with pytest.raises(ValueError, match=words):
+        DrakeKtoPlanner(**options)
