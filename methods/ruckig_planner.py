@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import functools
 import time
 from dataclasses import dataclass
 from typing import Literal
@@ -56,10 +57,41 @@ class RuckigPlanner:
         if result not in (ruckig.Result.Working, ruckig.Result.Finished):
             return Plan(None, time.perf_counter() - start, PlanStatus.FAILED, {"result": str(result)},
                         f"Ruckig returned {result}")
-        trajectory = profiles_to_polynomial(result_trajectory.profiles[0], result_trajectory.duration)
+        trajectory = RuckigTrajectory(result_trajectory)
         stats = {"calculation_time_s": calculation_s,
                  "independent_min_durations_s": list(result_trajectory.independent_min_durations)}
         return Plan(trajectory, time.perf_counter() - start, PlanStatus.OK, stats)
+
+
+class RuckigTrajectory:
+    """Ruckig's own result as a :class:`~methods.trajectory.Trajectory`.
+
+    Ruckig's trajectory is complete once ``calculate`` returns; its piecewise-cubic form (what
+    ``evaluate`` and ``breakpoints`` read) is built on first use, so that the planning time is
+    Ruckig's, not that of a change of representation (~0.1 ms, the same for every use).
+
+    Parameters
+    ----------
+    trajectory : ruckig.Trajectory, from a rest-to-rest ``Ruckig.calculate``
+    """
+
+    def __init__(self, trajectory):
+        self._trajectory = trajectory
+        self.duration = float(trajectory.duration)
+
+    @functools.cached_property
+    def polynomial(self) -> PiecewisePolynomial:
+        return profiles_to_polynomial(self._trajectory.profiles[0], self.duration)
+
+    @property
+    def breakpoints(self) -> np.ndarray:
+        return self.polynomial.breakpoints
+
+    def evaluate(self, t):
+        return self.polynomial.evaluate(t)
+
+    def __reduce__(self):  # ruckig.Trajectory does not pickle; its polynomial does
+        return PiecewisePolynomial, (self.polynomial.knots, self.polynomial.coefficients)
 
 
 def profiles_to_polynomial(profiles, duration: float) -> PiecewisePolynomial:
@@ -71,24 +103,26 @@ def profiles_to_polynomial(profiles, duration: float) -> PiecewisePolynomial:
     profiles : sequence of ruckig.Profile, one per joint (rest start: no brake phases)
     duration : float, s
     """
-    phase_ends = [np.cumsum(profile.t) for profile in profiles]
-    knots = np.unique(np.concatenate([[0.0, duration], *phase_ends]))
+    phase_times = np.array([profile.t for profile in profiles])  # (dof, 7) s
+    p, v, a = (np.array([getattr(profile, x) for profile in profiles]) for x in "pva")  # (dof, 8)
+    j = np.array([profile.j for profile in profiles])  # (dof, 7)
+    ends = np.cumsum(phase_times, axis=1)
+    knots = np.unique(np.concatenate(([0.0, duration], ends.ravel())))
     knots = knots[knots <= duration]
-    knots = knots[np.concatenate([[True], np.diff(knots) > 1e-12])]
+    knots = knots[np.concatenate(([True], np.diff(knots) > 1e-12))]
     knots[-1] = duration
     if len(knots) == 1:
         knots = np.array([0.0, duration])
-    coefficients = np.zeros((len(knots) - 1, 4, len(profiles)))
-    for joint, (profile, ends) in enumerate(zip(profiles, phase_ends)):
-        starts = ends - np.asarray(profile.t)
-        p, v, a, j = (np.asarray(x, dtype=float) for x in (profile.p, profile.v, profile.a, profile.j))
-        # the phase holding each piece's midpoint: robust to phase ends merged into one knot
-        midpoints = (knots[:-1] + knots[1:]) / 2
-        phase = np.clip(np.searchsorted(ends, midpoints, side="right"), 0, len(ends) - 1)
-        tau = knots[:-1] - starts[phase]
-        jp = j[phase]
-        coefficients[:, 0, joint] = p[phase] + v[phase] * tau + a[phase] * tau**2 / 2 + jp * tau**3 / 6
-        coefficients[:, 1, joint] = v[phase] + a[phase] * tau + jp * tau**2 / 2
-        coefficients[:, 2, joint] = (a[phase] + jp * tau) / 2
-        coefficients[:, 3, joint] = jp / 6
-    return PiecewisePolynomial(knots, coefficients)
+    # the phase holding each piece's midpoint: robust to phase ends merged into one knot
+    midpoints = (knots[:-1] + knots[1:]) / 2
+    phase = np.minimum((ends[:, None, :] <= midpoints[None, :, None]).sum(axis=2), ends.shape[1] - 1)
+    rows = np.arange(len(profiles))[:, None]
+    tau = knots[:-1] - (ends - phase_times)[rows, phase]  # (dof, K) time into the phase
+    pp, vp, ap, jp = p[rows, phase], v[rows, phase], a[rows, phase], j[rows, phase]
+    coefficients = np.stack([
+        pp + tau * (vp + tau * (ap / 2 + tau * jp / 6)),
+        vp + tau * (ap + tau * jp / 2),
+        (ap + jp * tau) / 2,
+        jp / 6,
+    ], axis=1)  # (dof, 4, K)
+    return PiecewisePolynomial(knots, coefficients.transpose(2, 1, 0))

@@ -61,6 +61,16 @@ class PiecewisePolynomial:
     def dof(self) -> int:
         return self._coefficients.shape[2]
 
+    @property
+    def knots(self) -> np.ndarray:
+        """(K+1,) s, every piece boundary including 0 and the duration."""
+        return self._knots
+
+    @property
+    def coefficients(self) -> np.ndarray:
+        """(K, order+1, dof), see the class docstring."""
+        return self._coefficients
+
     def evaluate(self, t):
         t = np.asarray(t, dtype=float)
         piece = np.clip(np.searchsorted(self._knots, t, side="right") - 1, 0, len(self._coefficients) - 1)

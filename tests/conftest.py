@@ -35,3 +35,21 @@ def random_problem(robot):
         return Problem(robot, rng.uniform(lower, upper), rng.uniform(lower, upper))
 
     return make
+
+
+#: joint 1 limits this motion (a 4 rad swing at its velocity limit), not joint 4 as in the paper's task
+JOINT1_TASK = ([-2.0, 0.3, 1.0, 0.0, 1.0, 0.0], [2.0, 0.6, 0.5, 0.5, 0.2, 1.0])
+#: a short move, far below the velocity and acceleration limits
+SHORT_TASK = ([0.1, 0.2, 0.3, 0.0, 0.5, 0.0], [0.12, 0.17, 0.32, 0.01, 0.5, -0.03])
+
+
+@pytest.fixture(scope="session")
+def short_problem(robot):
+    """A short move, far below the velocity and acceleration limits."""
+    return Problem(robot, *SHORT_TASK)
+
+
+@pytest.fixture(scope="session", params=["paper", "joint1", "short"])
+def three_problems(request, robot, paper_problem, short_problem):
+    """The paper's task, a move limited by joint 1, and a short move (one test each)."""
+    return {"paper": paper_problem, "joint1": Problem(robot, *JOINT1_TASK), "short": short_problem}[request.param]

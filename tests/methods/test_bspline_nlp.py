@@ -5,14 +5,10 @@ from __future__ import annotations
 import pytest
 
 from bench import judge, lower_bound
-from methods import REGISTRY, PlanStatus, Problem
+from methods import REGISTRY, PlanStatus
 from methods.bspline_ga import BSplineGAPlanner
 from methods.bspline_nlp import BsplineNlpPlanner
 
-#: joint 1 limits this motion (a 4 rad swing at its velocity limit), not joint 4 as in the paper's task
-JOINT1_TASK = ([-2.0, 0.3, 1.0, 0.0, 1.0, 0.0], [2.0, 0.6, 0.5, 0.5, 0.2, 1.0])
-#: a short move, far below the velocity and acceleration limits
-SHORT_TASK = ([0.1, 0.2, 0.3, 0.0, 0.5, 0.0], [0.12, 0.17, 0.32, 0.01, 0.5, -0.03])
 #: the optimum of the 7-segment family on the paper's task with the default 1e-3 margin, s
 PAPER_OPTIMUM = 3.5644
 #: a small GA budget for the tests
@@ -24,11 +20,6 @@ def planner():
     """One planner for the module: its CasADi problem is built once, on the first plan."""
     return BsplineNlpPlanner()
 
-
-@pytest.fixture(scope="module", params=["paper", "joint1", "short"])
-def problem(request, robot, paper_problem):
-    tasks = {"joint1": JOINT1_TASK, "short": SHORT_TASK}
-    return paper_problem if request.param == "paper" else Problem(robot, *tasks[request.param])
 
 
 def test_registered_and_deterministic_by_default():
@@ -49,19 +40,19 @@ def test_paper_task_reaches_the_family_optimum(planner, paper_problem):
     assert verdict.duration_s <= plan.stats["common_time_duration_s"] <= plan.stats["initial_duration_s"]
 
 
-def test_limits_hold_on_the_whole_trajectory_and_the_bound_holds(planner, problem):
+def test_limits_hold_on_the_whole_trajectory_and_the_bound_holds(planner, three_problems):
     """Not only at the NLP's samples: the judge's dense sampling sees every ratio <= 1."""
-    plan = planner.plan(problem)
-    verdict = judge(problem, plan.trajectory)
+    plan = planner.plan(three_problems)
+    verdict = judge(three_problems, plan.trajectory)
     assert verdict.feasible, verdict.reasons
     assert max(verdict.max_ratio.values()) <= 1.0
-    assert verdict.duration_s >= lower_bound(problem)
-    assert verdict.duration_s <= 1.03 * lower_bound(problem)
+    assert verdict.duration_s >= lower_bound(three_problems)
+    assert verdict.duration_s <= 1.03 * lower_bound(three_problems)
 
 
-def test_the_solver_is_built_once_and_problem_data_are_parameters(planner, paper_problem, robot):
+def test_the_solver_is_built_once_and_problem_data_are_parameters(planner, paper_problem, short_problem):
     first = planner.plan(paper_problem)
-    other = planner.plan(Problem(robot, *SHORT_TASK))
+    other = planner.plan(short_problem)
     again = planner.plan(paper_problem)
     assert not other.stats["built_now"] and not again.stats["built_now"]
     assert other.stats["build_time_s"] == first.stats["build_time_s"]

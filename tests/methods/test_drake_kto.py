@@ -6,19 +6,10 @@ import numpy as np
 import pytest
 
 from bench import judge, lower_bound
-from methods import REGISTRY, PlanStatus, Problem
+from methods import REGISTRY, PlanStatus
 from methods.drake_kto import DrakeBsplineTrajectory, DrakeKtoPlanner, straight_line_guess
 
-#: joint 1 limits this motion (a 4 rad swing at its velocity limit), not joint 4 as in the paper's task
-JOINT1_TASK = ([-2.0, 0.3, 1.0, 0.0, 1.0, 0.0], [2.0, 0.6, 0.5, 0.5, 0.2, 1.0])
-#: a short move, far below the velocity and acceleration limits
-SHORT_TASK = ([0.1, 0.2, 0.3, 0.0, 0.5, 0.0], [0.12, 0.17, 0.32, 0.01, 0.5, -0.03])
 
-
-@pytest.fixture(scope="module", params=["paper", "joint1", "short"])
-def problem(request, robot, paper_problem):
-    tasks = {"joint1": JOINT1_TASK, "short": SHORT_TASK}
-    return paper_problem if request.param == "paper" else Problem(robot, *tasks[request.param])
 
 
 def test_registered_and_deterministic():
@@ -26,13 +17,13 @@ def test_registered_and_deterministic():
     assert DrakeKtoPlanner.stochastic is False
 
 
-def test_judge_feasible_and_no_faster_than_the_bound(problem):
-    plan = DrakeKtoPlanner().plan(problem)
+def test_judge_feasible_and_no_faster_than_the_bound(three_problems):
+    plan = DrakeKtoPlanner().plan(three_problems)
     assert plan.status is PlanStatus.OK, plan.message
     assert plan.stats["success"] and plan.stats["solution_result"] == "kSolutionFound"
-    verdict = judge(problem, plan.trajectory)
+    verdict = judge(three_problems, plan.trajectory)
     assert verdict.feasible, verdict.reasons
-    assert verdict.duration_s >= lower_bound(problem)
+    assert verdict.duration_s >= lower_bound(three_problems)
     assert verdict.duration_s < plan.stats["initial_duration_s"]  # it improved on its start
 
 

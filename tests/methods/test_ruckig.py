@@ -67,3 +67,15 @@ def test_the_same_problem_gives_the_same_trajectory(paper_problem):
 def test_bad_options_are_rejected(options, words):
     with pytest.raises(ValueError, match=words):
         RuckigPlanner(**options)
+
+
+def test_stats_carry_ruckig_timing_and_the_trajectory_pickles_as_a_polynomial(paper_problem):
+    import pickle
+
+    plan = RuckigPlanner().plan(paper_problem)
+    assert 0 < plan.stats["calculation_time_s"] <= plan.planning_time_s
+    assert max(plan.stats["independent_min_durations_s"]) == pytest.approx(plan.trajectory.duration)
+    copy = pickle.loads(pickle.dumps(plan.trajectory))
+    t = sample_times(plan.trajectory.duration, plan.trajectory.breakpoints)
+    for a, b in zip(plan.trajectory.evaluate(t), copy.evaluate(t)):
+        np.testing.assert_array_equal(a, b)

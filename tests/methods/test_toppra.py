@@ -12,16 +12,7 @@ from bench.judge import sample_times
 from methods import REGISTRY, PlanStatus, Problem
 from methods.toppra_planner import NOTE, ToppraPath, ToppraPlanner, path_grid
 
-#: joint 1 limits this motion (a 4 rad swing at its velocity limit), not joint 4 as in the paper's task
-JOINT1_TASK = ([-2.0, 0.3, 1.0, 0.0, 1.0, 0.0], [2.0, 0.6, 0.5, 0.5, 0.2, 1.0])
-#: a short move, far below the velocity and acceleration limits
-SHORT_TASK = ([0.1, 0.2, 0.3, 0.0, 0.5, 0.0], [0.12, 0.17, 0.32, 0.01, 0.5, -0.03])
 
-
-@pytest.fixture(scope="module", params=["paper", "joint1", "short"])
-def problem(request, robot, paper_problem):
-    tasks = {"joint1": JOINT1_TASK, "short": SHORT_TASK}
-    return paper_problem if request.param == "paper" else Problem(robot, *tasks[request.param])
 
 
 def detour(problem: Problem) -> list:
@@ -43,9 +34,9 @@ def test_paper_task_matches_the_velocity_acceleration_optimum(paper_problem):
     assert plan.stats["return_code"] == "Ok"
 
 
-def test_velocity_and_acceleration_hold_exactly_and_the_judge_rejects_the_jerk(problem):
-    trajectory = ToppraPlanner().plan(problem).trajectory
-    verdict = judge(problem, trajectory)
+def test_velocity_and_acceleration_hold_exactly_and_the_judge_rejects_the_jerk(three_problems):
+    trajectory = ToppraPlanner().plan(three_problems).trajectory
+    verdict = judge(three_problems, trajectory)
     assert not verdict.feasible
     assert "jerk" in verdict.violated
     assert verdict.max_ratio["velocity"] <= 1 + 1e-9
