@@ -117,6 +117,16 @@ def clamped_control_points(q_start, q_goal, interior):
     return interior_rows @ interior + ends
 
 
+def uniform_ratios(count: int) -> np.ndarray:
+    """Evenly spaced ratios ``1/(count+1) .. count/(count+1)`` of the interior control points.
+
+    Returns
+    -------
+    (count,), a control point at ratio r lies at q_start + r (q_goal - q_start)
+    """
+    return np.arange(1, count + 1) / (count + 1)
+
+
 def time_control_points(increments):
     """Time control points T from positive increments, with t = 0 at the start.
 

@@ -427,7 +427,7 @@ class BSplineUniformPlanner(BSplineGAPlanner):
     Options = BSplineSearchOptions
 
     def layout(self, problem, time_range, rng):
-        ratios = np.arange(1, INTERIOR + 1)[:, None] / (INTERIOR + 1)
+        ratios = bspline.uniform_ratios(INTERIOR)[:, None]
         return ClampedLayout(FixedShape(ratios), time_range)
 
 

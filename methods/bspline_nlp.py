@@ -373,7 +373,7 @@ def _uniform_guess(problem: Problem, shape: _NlpShape, margin: float) -> tuple[f
     -------
     h : float, s;  ratios : (free, ratio_columns)
     """
-    ratios = np.tile((np.arange(1, shape.free + 1) / (shape.free + 1))[:, None], (1, shape.ratio_columns))
+    ratios = np.tile(bspline.uniform_ratios(shape.free)[:, None], (1, shape.ratio_columns))
     T, Q = _control_points(problem, shape, _decision_vector(np.ones(shape.increments), ratios))
     peaks = bspline.population_extrema(T[None], Q[None], shape.samples)  # each (1, dof), at h = 1 s
     allowed = 1.0 - margin

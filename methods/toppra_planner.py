@@ -147,7 +147,7 @@ def _uniform_bspline_waypoints(problem: Problem) -> np.ndarray:
     (1 + segments * _BSPLINE_SAMPLES, dof) rad, from q_start to q_goal
     """
     free = _UNIFORM_SEGMENTS - 3
-    ratios = np.arange(1, free + 1) / (free + 1)
+    ratios = bspline.uniform_ratios(free)
     interior = problem.q_start + ratios[:, None] * problem.displacement
     Q = bspline.clamped_control_points(problem.q_start, problem.q_goal, interior)
     power = bspline.segment_coefficients(Q)  # (segments, 4, dof), rows u^3, u^2, u, 1

@@ -1,0 +1,67 @@
+"""The perf benchmark: a deterministic calibration, JSON-safe figures, failures counted, bad input.
+No timed assertions: only the structure and the consistency of the figures."""
+
+from __future__ import annotations
+
+import json
+import tomllib
+
+import pytest
+
+import methods
+from bench.calibration import calibration_times, workload
+from bench.check import compare
+from bench.errors import InputError
+from bench.perf import PERF_KIND, format_perf, measure, paper_problem, run_perf
+from bench.suite import SUITES_DIR
+from methods.bspline_ga import BSplineGAPlanner
+
+
+@pytest.fixture
+def paper_suite_loads():
+    """perf reads the paper's task from the bundled paper suite, which loads once every method it
+    names is registered (as in tests/bench/test_suite.py)."""
+    declared = {m["name"] for m in tomllib.loads((SUITES_DIR / "paper.toml").read_text())["methods"]}
+    unregistered = sorted(declared - set(methods.REGISTRY))
+    if unregistered:
+        pytest.skip(f"paper suite does not load yet: {', '.join(unregistered)} not registered")
+
+
+def test_calibration_workload_is_deterministic():
+    assert workload() == workload()
+    times = calibration_times(2)
+    assert len(times) == 2 and all(t > 0 for t in times)
+
+
+def test_perf_runs_on_the_papers_task_and_is_json_safe(tmp_path, paper_suite_loads):
+    problem = paper_problem()
+    assert problem.q_goal.tolist() == [0.0, 1.5708, 0.0, -1.5708, 0.0, 0.0]
+    result = run_perf(methods=["ruckig"], repeats=3, warmup=1)
+    assert result["kind"] == PERF_KIND and result["repeats"] == 3 and result["calibration_s"] > 0
+    ruckig = result["methods"]["ruckig"]
+    assert ruckig["runs"] == 3 and ruckig["failed"] == 0 and ruckig["error"] is None
+    times = ruckig["planning_time_s"]
+    assert times["min"] <= times["median"] <= times["max"]
+    assert ruckig["ratio_to_calibration"] == pytest.approx(times["median"] / result["calibration_s"])
+    assert "calculation_time_s" in ruckig["stats_time_s"]  # Ruckig's own clock, from its stats
+    assert ruckig["first_call"]["planning_time_s"] > 0
+    path = tmp_path / "perf.json"
+    path.write_text(json.dumps(result))
+    assert compare(path, path).ok  # the gate reads what perf writes
+    table = format_perf(result)
+    assert "| ruckig |" in table and "calibration workload" in table
+
+
+def test_a_failing_planner_is_counted(paper_suite_loads):
+    entry = measure(BSplineGAPlanner(population=1), paper_problem(), repeats=2, warmup=0)
+    assert entry["failed"] == 2 and entry["runs"] == 2
+    assert entry["planning_time_s"]["median"] >= 0  # a FAILED plan still reports its time
+
+
+def test_bad_input():
+    with pytest.raises(InputError, match="unknown method"):
+        run_perf(methods=["warp-drive"], repeats=1)
+    with pytest.raises(InputError, match="repeats"):
+        run_perf(methods=["ruckig"], repeats=0)
+    with pytest.raises(InputError, match="warmup"):
+        run_perf(methods=["ruckig"], repeats=1, warmup=-1)
