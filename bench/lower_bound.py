@@ -19,6 +19,8 @@ def per_joint_minimum_durations(problem: Problem) -> np.ndarray:
     -------
     (dof,) s
     """
+    # Deliberately not shared with methods/ruckig_planner.py: the bound must not carry a
+    # contestant's code (tests cross-check it against the GA's independent closed form).
     inp = ruckig.InputParameter(problem.dof)
     inp.current_position = problem.q_start
     inp.target_position = problem.q_goal
