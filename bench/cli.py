@@ -69,11 +69,15 @@ def build_parser() -> argparse.ArgumentParser:
     group.add_argument("--overwrite", action="store_true", help="discard the results in DIR first")
     run.add_argument("--workers", metavar="N", type=_non_negative_int,
                      help="worker processes (default: one per core; 0 runs in this process, "
-                          "without a time limit)")
+                          "without a time limit); with --executor dask, those of the LocalCluster")
     run.add_argument("--time-limit", metavar="S", type=_positive_float, default=300.0,
-                     help="seconds per run before it is killed and recorded as a timeout (default 300)")
-    run.add_argument("--executor", choices=("local",), default="local",
-                     help="where runs execute: a process pool on this machine (default)")
+                     help="seconds per run before it is stopped and recorded as a timeout (default 300)")
+    run.add_argument("--executor", choices=("local", "dask"), default="local",
+                     help="where runs execute: a process pool on this machine (local, the default) or a "
+                          "Dask cluster (dask; pip install \"trajbench[dask]\")")
+    run.add_argument("--address", metavar="HOST:PORT",
+                     help="with --executor dask: the scheduler of a running Dask cluster (default: a "
+                          "LocalCluster of --workers processes on 127.0.0.1, started for the run)")
     run.set_defaults(handler=_run)
 
     report = commands.add_parser("report", help="re-render the report of a results folder", description=(
@@ -88,10 +92,22 @@ def build_parser() -> argparse.ArgumentParser:
                                             "the same process so machines compare as ratios."))
     perf.add_argument("--json", metavar="FILE", type=Path, help="also write the figures to FILE (JSON)")
     perf.add_argument("--methods", metavar="A,B", type=_names, help="only these methods (default: all)")
-    perf.add_argument("--repeats", metavar="N", type=_positive_int, default=10,
+    perf.add_argument("--repeats", metavar="N", type=_positive_int,
                       help="timed runs per method (default 10)")
-    perf.add_argument("--warmup", metavar="N", type=_non_negative_int, default=1,
+    perf.add_argument("--warmup", metavar="N", type=_non_negative_int,
                       help="untimed runs first (default 1)")
+    scaling = perf.add_argument_group("speed-up with workers", "--scaling SUITE times whole sweeps of SUITE "
+                                      "instead (--methods selects its method configs)")
+    scaling.add_argument("--scaling", metavar="SUITE", help="a bundled suite or a .toml file: its wall time "
+                         "with each worker count of --workers, and the speed-up")
+    scaling.add_argument("--workers", metavar="1,2", type=_counts, default=[1, 2],
+                         help="worker counts to time, in order (default 1,2)")
+    scaling.add_argument("--seeds", metavar="N", type=_positive_int, help="seeds per stochastic method "
+                         "(default: the suite's)")
+    scaling.add_argument("--executor", choices=("local", "dask"), default="local",
+                         help="the local process pool (default) or a Dask LocalCluster of that many workers")
+    scaling.add_argument("--keep", metavar="DIR", type=Path,
+                         help="keep the results folders (DIR/workers-N) instead of a temporary folder")
     perf.set_defaults(handler=_perf)
 
     check = commands.add_parser("check", help="exit 1 on a regression against a baseline", description=(
@@ -130,7 +146,7 @@ def _run(args, command: str) -> int:
     out_dir = args.out if args.out is not None else Path("reports") / suite.name
     summary = run_sweep(suite, out_dir, seeds=args.seeds, resume=args.resume, overwrite=args.overwrite,
                         workers=args.workers, time_limit_s=args.time_limit, executor=args.executor,
-                        quiet=args.quiet, command=command, render=not args.no_report)
+                        address=args.address, quiet=args.quiet, command=command, render=not args.no_report)
     if summary.interrupted:
         print(f"trajbench: interrupted; {summary.describe()}. Run the same command with --resume "
               "to finish the sweep.", file=sys.stderr)
@@ -158,10 +174,30 @@ def _report(args, command: str) -> int:
 
 
 def _perf(args, command: str) -> int:
+    if args.scaling is not None:
+        return _scaling(args)
     from bench.perf import format_perf, run_perf
 
-    result = run_perf(methods=args.methods, repeats=args.repeats, warmup=args.warmup)
+    result = run_perf(methods=args.methods, repeats=10 if args.repeats is None else args.repeats,
+                      warmup=1 if args.warmup is None else args.warmup)
     print(format_perf(result))
+    if args.json is not None:
+        args.json.write_text(json.dumps(result, indent=2) + "\n", encoding="utf-8")
+    return OK
+
+
+def _scaling(args) -> int:
+    from bench.scaling import format_scaling, run_scaling
+    from bench.suite import load_suite
+
+    if args.repeats is not None or args.warmup is not None:
+        raise InputError("--repeats and --warmup time single plans; --scaling times whole sweeps once per "
+                         "worker count")
+    suite = load_suite(args.scaling)
+    if args.methods:
+        suite = suite.select_methods(args.methods)
+    result = run_scaling(suite, args.workers, seeds=args.seeds, executor=args.executor, folder=args.keep)
+    print(format_scaling(result))
     if args.json is not None:
         args.json.write_text(json.dumps(result, indent=2) + "\n", encoding="utf-8")
     return OK
@@ -207,3 +243,8 @@ def _bounded(convert, low: float, inclusive: bool, words: str):
 _positive_int = _bounded(int, 1, True, "a positive integer")
 _non_negative_int = _bounded(int, 0, True, "an integer >= 0")
 _positive_float = _bounded(float, 0.0, False, "a positive number")
+
+
+def _counts(text: str) -> list[int]:
+    """An argparse type: comma-separated positive integers (e.g. worker counts)."""
+    return [_positive_int(part.strip()) for part in text.split(",")]

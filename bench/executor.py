@@ -4,13 +4,17 @@ An executor has one method, ``run(jobs) -> iterator of RunResult``, yielding eac
 finishes (in completion order), and is a context manager that releases its resources. The
 caller (the runner) is the only one that writes results. Every executor runs
 :func:`bench.worker.execute`, so a run's row does not depend on the executor or the number of
-workers (only ``planning_time_s`` and timing stats vary).
+workers (only the fields of :data:`bench.jobs.UNREPRODUCIBLE` vary). An executor that cannot
+go on (not a method's fault) raises :class:`ExecutorError`.
 
 - :class:`InProcessExecutor` runs in the calling process, one run after the other, without a
   time limit (``--workers 0``: for debugging and tests).
 - :class:`LocalExecutor` keeps a pool of long-lived worker processes (each imports the
-  planners once), sends each a run at a time, kills and replaces a worker past the time limit
-  (the run becomes a ``timeout`` row) or one that died (a ``failed`` row), and goes on.
+  planners once), sends each a run at a time (its next one as soon as it hands a result
+  back, so it computes while the runner stores), kills and replaces a worker past the time
+  limit (the run becomes a ``timeout`` row) or one that died (a ``failed`` row), and goes on.
+- :class:`bench.dask_executor.DaskExecutor` (``--executor dask``) does the same on a Dask
+  cluster.
 """
 
 from __future__ import annotations
@@ -60,7 +64,11 @@ class InProcessExecutor:
         pass
 
 
-class WorkerStartError(RuntimeError):
+class ExecutorError(RuntimeError):
+    """An executor cannot go on (not a method's fault); the runs stored so far are kept."""
+
+
+class WorkerStartError(ExecutorError):
     """A worker process could not start (it could not import the planners)."""
 
 
@@ -129,6 +137,8 @@ class LocalExecutor:
                     raise WorkerStartError(f"a worker process could not start: {payload}")
                 else:
                     worker.job = None
+                    if pending:  # its next run first, so that it computes while the result is stored
+                        worker.assign(pending.popleft())
                     yield payload
             elif not worker.process.is_alive():
                 if not worker.ready:

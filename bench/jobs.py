@@ -15,6 +15,10 @@ STATUSES = ("ok", "infeasible", "failed", "timeout")
 
 #: the ratios of a row's ``max_ratio``
 RATIOS = ("velocity", "acceleration", "jerk")
+#: fields of a row that depend on the clock, the machine or the worker process's history (a
+#: method's stats hold timings, and e.g. whether a solver was built in this call or cached),
+#: not only on the run's inputs: every other field is the same wherever and however it ran
+UNREPRODUCIBLE = ("planning_time_s", "stats")
 
 
 @dataclass(frozen=True)
@@ -129,6 +133,11 @@ def expand(suite: Suite, seeds: int, lower_bounds: dict[str, float]) -> list[Run
             for seed in range(seeds if method.stochastic else 1)]
 
 
+def reproducible(row: dict) -> dict:
+    """``row`` less the :data:`UNREPRODUCIBLE` fields: what two executors must agree on."""
+    return {key: value for key, value in row.items() if key not in UNREPRODUCIBLE}
+
+
 def jsonable(value):
     """``value`` made strictly JSON-serialisable: numpy scalars and arrays become Python
     numbers and lists, tuples lists, dict keys strings, NaN and infinities None, and anything
@@ -146,4 +155,4 @@ def jsonable(value):
     return str(value)
 
 
-__all__ = ["RATIOS", "STATUSES", "RunJob", "RunResult", "expand", "jsonable"]
+__all__ = ["RATIOS", "STATUSES", "UNREPRODUCIBLE", "RunJob", "RunResult", "expand", "jsonable", "reproducible"]

@@ -7,8 +7,10 @@ runner loses at most the runs in flight; ``resume=True`` skips what is stored). 
 exports ``results.jsonl`` and renders the report.
 
 A folder that already holds a store is refused unless ``resume`` (continue it: same tasks
-and method configs, possibly more seeds or methods) or ``overwrite`` (discard it). Ctrl-C
-(or SIGTERM) stops the sweep cleanly: finished runs are kept and exported.
+and method configs, possibly more seeds or methods) or ``overwrite`` (discard it). Nothing is
+written into it before the executor is ready (a Dask scheduler that cannot be reached
+leaves no file behind). Ctrl-C (or SIGTERM) stops the sweep cleanly: finished runs are kept and
+exported.
 """
 
 from __future__ import annotations
@@ -27,7 +29,8 @@ from typing import Mapping
 import methods
 import robots
 from bench.errors import InputError
-from bench.executor import InProcessExecutor, LocalExecutor
+from bench.dask_executor import DaskExecutor, check_address, require_dask
+from bench.executor import ExecutorError, InProcessExecutor, LocalExecutor
 from bench.files import write_atomic
 from bench.jobs import STATUSES, expand
 from bench.lock import FolderLock
@@ -40,7 +43,7 @@ from bench.suite import Suite
 #: default per-run time limit, s
 DEFAULT_TIME_LIMIT_S = 300.0
 #: executors ``run_sweep`` knows
-EXECUTORS = ("local",)
+EXECUTORS = ("local", "dask")
 TRAJECTORY_DIR = "trajectories"
 
 
@@ -79,9 +82,9 @@ class SweepSummary:
 
 def run_sweep(suite: Suite, out_dir: Path, *, seeds: int | None = None, resume: bool = False,
               overwrite: bool = False, workers: int | None = None,
-              time_limit_s: float = DEFAULT_TIME_LIMIT_S, executor: str = "local", quiet: bool = False,
-              command: str = "", registry: Mapping[str, type] | None = None, render: bool = True,
-              stream=None) -> SweepSummary:
+              time_limit_s: float = DEFAULT_TIME_LIMIT_S, executor: str = "local", address: str | None = None,
+              quiet: bool = False, command: str = "", registry: Mapping[str, type] | None = None,
+              render: bool = True, stream=None) -> SweepSummary:
     """Run ``suite`` into ``out_dir``.
 
     Parameters
@@ -91,9 +94,13 @@ def run_sweep(suite: Suite, out_dir: Path, *, seeds: int | None = None, resume: 
     seeds : seeds per stochastic method, >= 1; default the suite's
     resume : continue the store in ``out_dir``, skipping the runs it holds
     overwrite : discard any results in ``out_dir`` first
-    workers : worker processes, default one per core; 0 runs in this process (no time limit)
+    workers : worker processes (of the local pool, or of the Dask LocalCluster), default one
+        per core; 0 runs in this process (local executor only, no time limit); must be None
+        with ``address``
     time_limit_s : s per run, > 0
     executor : one of :data:`EXECUTORS`
+    address : ``HOST:PORT`` of a running Dask scheduler (``executor="dask"`` only); default a
+        LocalCluster started for the sweep
     quiet : no progress or notes on ``stream``
     command : the command line, for the metadata
     registry : method name -> planner class; default ``methods.REGISTRY`` as it is in this
@@ -104,56 +111,79 @@ def run_sweep(suite: Suite, out_dir: Path, *, seeds: int | None = None, resume: 
     Raises
     ------
     InputError
-        for bad options, an output folder that cannot be used, one locked by another runner,
-        one holding results (without ``resume`` / ``overwrite``) or holding results of a
-        different suite definition.
+        for bad options (Dask missing included), an output folder that cannot be used, one
+        locked by another runner, one holding results (without ``resume`` / ``overwrite``) or
+        holding results of a different suite definition, a Dask scheduler that cannot be
+        reached; and when the executor cannot go on (the runs finished so far are stored).
+        Nothing is written to ``out_dir`` before the executor is ready.
     """
     stream = stream if stream is not None else sys.stderr
     registry = dict(methods.REGISTRY if registry is None else registry)  # what the workers run
     seeds = suite.seeds if seeds is None else seeds
-    workers = default_workers() if workers is None else workers
-    _check_options(seeds, workers, time_limit_s, executor, resume, overwrite)
+    _check_options(seeds, workers, time_limit_s, executor, address, resume, overwrite)
+    if workers is None and address is None:
+        workers = default_workers()
     out_dir = Path(out_dir)
     _prepare_folder(out_dir)
     with FolderLock(out_dir):
-        if overwrite:
-            _discard_results(out_dir)
-        elif (out_dir / STORE_FILE).exists() and not resume:
-            raise InputError(f"{out_dir} already holds results ({STORE_FILE}); pass --resume to continue "
-                             "that sweep, --overwrite to discard it, or choose another --out")
-        with ResultStore(out_dir) as store:
-            previous = store.sweeps()
-            _check_same_definition(suite, previous, store.configs(), out_dir)
-            robot = robots.load(suite.robot)
-            bounds = {task.name: lower_bound(task.problem(robot)) for task in suite.tasks}
-            metadata = sweep_metadata(suite, seeds, bounds, command, executor=executor, workers=workers,
-                                      time_limit_s=time_limit_s)
-            sweep_id = store.add_sweep(metadata)
-            write_atomic(out_dir / METADATA_FILE, json.dumps(merge(previous, metadata), indent=2) + "\n")
-            jobs = expand(suite, seeds, bounds)
-            stored = store.keys()
-            todo = [job for job in jobs if job.key not in stored]
-            summary = SweepSummary(out_dir, len(jobs), len(jobs) - len(todo))
-            (out_dir / TRAJECTORY_DIR).mkdir(exist_ok=True)
-            if not quiet and todo:
-                print(f"trajbench: {len(todo)} runs of suite {suite.name!r} "
-                      f"({summary.skipped} already stored), {_executor_text(workers, len(todo))}", file=stream)
-            progress = Progress(len(todo), stream, enabled=not quiet)
-            try:
-                with _terminate_as_interrupt(), _make_executor(workers, time_limit_s, registry) as pool:
-                    for result in pool.run(todo):
-                        if result.npz is not None:
-                            write_atomic(out_dir / result.row["trajectory"], result.npz)
-                        store.insert(result.row, sweep_id)
-                        summary.counts[result.row["status"]] += 1
-                        progress.update(result.row)
-            except KeyboardInterrupt:
-                summary.interrupted = True
-                progress.close()
-            store.export(out_dir)
+        previous, stored_keys = _previous_sweeps(suite, out_dir, resume, overwrite)
+        robot = robots.load(suite.robot)
+        bounds = {task.name: lower_bound(task.problem(robot)) for task in suite.tasks}
+        jobs = expand(suite, seeds, bounds)
+        todo = [job for job in jobs if job.key not in stored_keys]
+        summary = SweepSummary(out_dir, len(jobs), len(jobs) - len(todo))
+        metadata = sweep_metadata(suite, seeds, bounds, command, executor=executor, workers=workers,
+                                  address=address, time_limit_s=time_limit_s)
+        try:
+            with _terminate_as_interrupt(), _make_executor(executor, workers, time_limit_s, registry, address) as pool:
+                if overwrite:
+                    _discard_results(out_dir)
+                _remove_temporaries(out_dir)
+                with ResultStore(out_dir) as store:
+                    sweep_id = store.add_sweep(metadata)
+                    write_atomic(out_dir / METADATA_FILE, json.dumps(merge(previous, metadata), indent=2) + "\n")
+                    (out_dir / TRAJECTORY_DIR).mkdir(exist_ok=True)
+                    if not quiet and todo:
+                        print(f"trajbench: {len(todo)} runs of suite {suite.name!r} ({summary.skipped} already "
+                              f"stored), {_executor_text(pool, len(todo))}", file=stream)
+                    progress = Progress(len(todo), stream, enabled=not quiet)
+                    try:
+                        _store_results(pool.run(todo), store, sweep_id, summary, progress)
+                    finally:
+                        progress.close()
+                        store.export(out_dir)
+        except KeyboardInterrupt:
+            summary.interrupted = True
+        except ExecutorError as error:
+            raise InputError(f"the sweep stopped: {error}; {summary.describe()}; run the same command "
+                             "with --resume to go on") from None
         if render and not summary.interrupted:
             summary.report = _render(out_dir, summary.notes)
     return summary
+
+
+def _previous_sweeps(suite: Suite, out_dir: Path, resume: bool, overwrite: bool) -> tuple[list, set]:
+    """The metadata of the sweeps stored in ``out_dir`` and the keys of their runs (none when
+    there is no store or it is to be overwritten), after checking that they may be continued."""
+    if not (out_dir / STORE_FILE).exists() or overwrite:
+        return [], set()
+    if not resume:
+        raise InputError(f"{out_dir} already holds results ({STORE_FILE}); pass --resume to continue "
+                         "that sweep, --overwrite to discard it, or choose another --out")
+    with ResultStore(out_dir) as store:
+        previous, configs, keys = store.sweeps(), store.configs(), store.keys()
+    _check_same_definition(suite, previous, configs, out_dir)
+    return previous, keys
+
+
+def _store_results(results, store: ResultStore, sweep_id: int, summary: SweepSummary, progress: Progress) -> None:
+    """Write each finished run: its trajectory file, then its row (committed at once)."""
+    for result in results:
+        if result.npz is not None:
+            write_atomic(summary.out_dir / result.row["trajectory"], result.npz)
+        store.insert(result.row, sweep_id)
+        summary.counts[result.row["status"]] += 1
+        progress.update(result.row)
 
 
 def default_workers() -> int:
@@ -164,10 +194,10 @@ def default_workers() -> int:
         return os.cpu_count() or 1
 
 
-def _check_options(seeds, workers, time_limit_s, executor, resume, overwrite) -> None:
+def _check_options(seeds, workers, time_limit_s, executor, address, resume, overwrite) -> None:
     if isinstance(seeds, bool) or not isinstance(seeds, int) or seeds < 1:
         raise InputError(f"--seeds: expected a positive integer, got {seeds!r}")
-    if isinstance(workers, bool) or not isinstance(workers, int) or workers < 0:
+    if workers is not None and (isinstance(workers, bool) or not isinstance(workers, int) or workers < 0):
         raise InputError(f"--workers: expected an integer >= 0, got {workers!r}")
     if not (isinstance(time_limit_s, (int, float)) and time_limit_s > 0 and time_limit_s != float("inf")):
         raise InputError(f"--time-limit: expected a positive number of seconds, got {time_limit_s!r}")
@@ -175,6 +205,19 @@ def _check_options(seeds, workers, time_limit_s, executor, resume, overwrite) ->
         raise InputError(f"--executor: unknown executor {executor!r}; known: {', '.join(EXECUTORS)}")
     if resume and overwrite:
         raise InputError("--resume and --overwrite contradict each other: pick one")
+    if executor != "dask":
+        if address is not None:
+            raise InputError("--address is the Dask scheduler of --executor dask; add --executor dask")
+        return
+    require_dask()
+    if address is not None:
+        check_address(address)
+        if workers is not None:
+            raise InputError("--workers sizes the LocalCluster trajbench starts; with --address the "
+                             "scheduler's own workers run (start more there instead)")
+    elif workers == 0:
+        raise InputError("--workers 0 (runs in this process) is for --executor local; a Dask "
+                         "LocalCluster needs >= 1 worker")
 
 
 def _prepare_folder(out_dir: Path) -> None:
@@ -194,6 +237,14 @@ def _discard_results(out_dir: Path) -> None:
     for name in (STORE_FILE, f"{STORE_FILE}-wal", f"{STORE_FILE}-shm", RESULTS_FILE, METADATA_FILE):
         (out_dir / name).unlink(missing_ok=True)
     shutil.rmtree(out_dir / TRAJECTORY_DIR, ignore_errors=True)
+
+
+def _remove_temporaries(out_dir: Path) -> None:
+    """Remove the temporary files of a writer that was killed mid-write (``write_atomic``'s
+    ``.<name>.<pid>.tmp``); safe under the folder's lock, which no other writer holds."""
+    for folder in (out_dir, out_dir / TRAJECTORY_DIR):
+        for path in folder.glob(".*.tmp"):
+            path.unlink(missing_ok=True)
 
 
 def _check_same_definition(suite: Suite, previous: list[dict], stored_configs: dict[str, str],
@@ -217,16 +268,20 @@ def _check_same_definition(suite: Suite, previous: list[dict], stored_configs: d
                              f"suite now gives {method.config_json}; {hint}")
 
 
-def _make_executor(workers: int, time_limit_s: float, registry):
+def _make_executor(executor: str, workers: int | None, time_limit_s: float, registry, address: str | None):
+    if executor == "dask":
+        return DaskExecutor(time_limit_s, registry, workers=workers, address=address)
     if workers == 0:
         return InProcessExecutor(registry)
     return LocalExecutor(workers, time_limit_s, registry)
 
 
-def _executor_text(workers: int, runs: int) -> str:
-    if workers == 0:
+def _executor_text(pool, runs: int) -> str:
+    if isinstance(pool, DaskExecutor):
+        return pool.describe()
+    if isinstance(pool, InProcessExecutor):
         return "in this process (no time limit)"
-    count = min(workers, runs)
+    count = min(pool.workers, runs)
     return f"{count} worker process{'es' if count > 1 else ''}"
 
 

@@ -14,19 +14,25 @@ A suite is a TOML file (read with the standard library)::
     q_goal  = [0.0, 1.5708, 0.0, -1.5708, 0.0, 0.0]           # rad
     # velocity / acceleration / jerk = [...]   optional, rad/s, rad/s^2, rad/s^3; else the robot's
 
+    [[tasks]]               # an end may be a flange pose instead (base frame, m and rad):
+    name = "reach"          # the inverse-kinematics solution nearest the other end is used
+    q_start = [0.0, 0.0, 1.5708, 0.0, 1.5708, 0.0]
+    goal_pose = { xyz = [0.4, -0.1, 0.3], rpy = [3.1416, 0.0, 0.0] }   # or start_pose + q_goal
+
     [[methods]]             # optional; default: every registered method with its defaults
     name = "bspline-nlp"    # a key of methods.REGISTRY
     label = "bspline-nlp-20seg"   # optional, default the name; how it appears in the report
     segments = 20           # any other key is an option of the method
 
 :func:`load_suite` validates everything a run would trip on (types, lengths, finite numbers,
-positive limits, the joint range, the robot, the method names and their options) and raises
-:class:`bench.errors.InputError` with ``file:line: message``.
+positive limits, the joint range, reachable poses, the robot, the method names and their
+options) and raises :class:`bench.errors.InputError` with ``file:line: message``.
 """
 
 from __future__ import annotations
 
 import json
+import math
 import re
 import tomllib
 from dataclasses import dataclass, field
@@ -36,6 +42,7 @@ from typing import Mapping
 import robots
 from bench.errors import InputError
 from methods import REGISTRY, Problem
+from robots.transforms import from_xyz_rpy
 
 #: the folder of the bundled suites (package data)
 SUITES_DIR = Path(__file__).resolve().parent / "suites"
@@ -47,8 +54,12 @@ _SAFE_NAME = re.compile(r"[A-Za-z0-9.+-]+(?:_[A-Za-z0-9.+-]+)*")
 _TOP_KEYS = ("name", "robot", "seeds", "description", "tasks", "methods")
 _LIMITS = ("velocity", "acceleration", "jerk")
 _TASK_KEYS = ("name", "q_start", "q_goal", *_LIMITS)
+#: an end given as a flange pose instead of joint angles: (its key, the joint-angle key it
+#: replaces, the other end, whose nearest inverse-kinematics solution is taken)
+_POSES = (("start_pose", "q_start", "q_goal"), ("goal_pose", "q_goal", "q_start"))
 _UNITS = {"q_start": "rad", "q_goal": "rad", "velocity": "rad/s", "acceleration": "rad/s^2",
           "jerk": "rad/s^3"}
+_POSE_TEXT = "{ xyz = [x, y, z], rpy = [roll, pitch, yaw] } (m, rad)"
 
 
 @dataclass(frozen=True)
@@ -240,41 +251,81 @@ def default_methods(registry: Mapping[str, type]) -> tuple:
 def _tasks(entries, robot, fail) -> tuple:
     if entries is None:
         fail("no [[tasks]]: a suite needs at least one task")
+    known = (*_TASK_KEYS, *(pose_key for pose_key, _, _ in _POSES))
     tasks, seen = [], {}
     for index, entry, task_fail in _tables(entries, "tasks", fail):
         for key in entry:
-            if key not in _TASK_KEYS:
-                task_fail(f"task {index + 1}: unknown key {key!r}; a task has: {', '.join(_TASK_KEYS)}", key)
+            if key not in known:
+                task_fail(f"task {index + 1}: unknown key {key!r}; a task has: {', '.join(known)}", key)
         name = _required_name(entry, "name", f"task {index + 1}: name", task_fail)
         if name in seen:
             task_fail(f"task name {name!r} appears twice (first as task {seen[name] + 1})", "name")
         seen[name] = index
-        given = {}
-        for key in _TASK_KEYS[1:]:
-            if key in entry:
-                given[key] = _numbers(entry[key], robot.dof, f"task {name!r}: {key}", task_fail, key)
-            elif key in ("q_start", "q_goal"):
-                task_fail(f"task {name!r}: missing {key} (a list of {robot.dof} joint angles, rad)")
-        try:
-            problem = Problem(robot, given["q_start"], given["q_goal"],
-                              *(given.get(limit) for limit in _LIMITS))
-        except ValueError as error:
-            field_name = str(error).split(":", 1)[0]
-            task_fail(f"task {name!r}: {error}", field_name if field_name in _TASK_KEYS else None)
+        given = {key: _numbers(entry[key], robot.dof, f"task {name!r}: {key}", _UNITS[key], task_fail, key)
+                 for key in _TASK_KEYS[1:] if key in entry}
+        _solve_poses(robot, entry, given, name, task_fail)
+        problem = _problem(robot, given, given["q_start"], given["q_goal"], name, task_fail)
         tasks.append(TaskSpec(name, *(tuple(float(x) for x in getattr(problem, key)) for key in _TASK_KEYS[1:])))
     return tuple(tasks)
 
 
-def _numbers(value, dof: int, what: str, fail, key: str) -> list:
-    """``value`` if it is a list of ``dof`` real numbers (int or float, not bool or string)."""
-    unit = _UNITS[key]
+def _problem(robot, given: dict, q_start, q_goal, name: str, fail) -> Problem:
+    """The task's Problem with ``given``'s limits; its ValueError becomes ``fail(...)`` pointing
+    at the field it names."""
+    try:
+        return Problem(robot, q_start, q_goal, *(given.get(limit) for limit in _LIMITS))
+    except ValueError as error:
+        field_name = str(error).split(":", 1)[0]
+        fail(f"task {name!r}: {error}", field_name if field_name in _TASK_KEYS else None)
+
+
+def _solve_poses(robot, entry: dict, given: dict, name: str, fail) -> None:
+    """Fill ``given["q_start"]`` / ``given["q_goal"]`` of an end given as a flange pose with
+    ``robot.ik_nearest(pose, other end)``; the other end and the limits are validated first, so
+    that their own message is the one shown."""
+    posed = {}
+    for pose_key, joint_key, _ in _POSES:
+        if pose_key in entry and joint_key in given:
+            fail(f"task {name!r}: give {joint_key} or {pose_key}, not both", pose_key)
+        if pose_key in entry:
+            posed[pose_key] = _pose(entry[pose_key], f"task {name!r}: {pose_key}", fail, pose_key)
+        elif joint_key not in given:
+            fail(f"task {name!r}: missing {joint_key} (a list of {robot.dof} joint angles, rad; or "
+                 f"{pose_key} = {_POSE_TEXT})")
+    if len(posed) == len(_POSES):
+        fail(f"task {name!r}: start_pose and goal_pose: give one end as joint angles (q_start or "
+             "q_goal); the other pose's inverse-kinematics solution nearest to it is used", "goal_pose")
+    for pose_key, joint_key, reference_key in _POSES:
+        if pose_key in posed:
+            reference = given[reference_key]
+            _problem(robot, given, reference, reference, name, fail)
+            try:
+                given[joint_key] = robot.ik_nearest(posed[pose_key], reference)
+            except ValueError as error:
+                fail(f"task {name!r}: {pose_key}: {error}", pose_key)
+
+
+def _pose(value, what: str, fail, key: str):
+    """The (4, 4) base-to-flange transform of ``{xyz = [...], rpy = [...]}`` (m, rad)."""
+    if not isinstance(value, dict) or sorted(value) != ["rpy", "xyz"]:
+        fail(f"{what}: expected {_POSE_TEXT}, got {value!r}", key)
+    xyz = _numbers(value["xyz"], 3, f"{what}: xyz", "m", fail, key, "x, y, z")
+    rpy = _numbers(value["rpy"], 3, f"{what}: rpy", "rad", fail, key, "roll, pitch, yaw")
+    for part, numbers in (("xyz", xyz), ("rpy", rpy)):
+        if not all(math.isfinite(x) for x in numbers):
+            fail(f"{what}: {part}: every entry must be finite, got {numbers}", key)
+    return from_xyz_rpy(xyz, rpy)
+
+
+def _numbers(value, length: int, what: str, unit: str, fail, key: str, each: str = "one per joint") -> list:
+    """``value`` if it is a list of ``length`` real numbers (int or float, not bool or string)."""
     if not isinstance(value, list):
-        fail(f"{what}: expected a list of {dof} numbers ({unit}), got {value!r}", key)
+        fail(f"{what}: expected a list of {length} numbers ({unit}), got {value!r}", key)
     for position, entry in enumerate(value, start=1):
         if isinstance(entry, bool) or not isinstance(entry, (int, float)):
             fail(f"{what}: entry {position} is {entry!r}, expected a number ({unit})", key)
-    if len(value) != dof:
-        fail(f"{what}: expected {dof} numbers (one per joint), got {len(value)}", key)
+    if len(value) != length:
+        fail(f"{what}: expected {length} numbers ({each}), got {len(value)}", key)
     return value
 
 
@@ -294,6 +345,10 @@ def _methods(entries, registry, fail) -> tuple:
                         "give each configuration its own label", "label" if "label" in entry else "name")
         seen[label] = index
         options = {key: value for key, value in entry.items() if key not in ("name", "label")}
+        for key, value in options.items():
+            if not _finite(value):
+                method_fail(f"method {label!r}: option {key!r}: NaN and infinity are not valid values, "
+                            f"got {value!r}", key)
         try:
             planner = registry[name](**options)
         except (ValueError, TypeError) as error:
@@ -301,6 +356,17 @@ def _methods(entries, registry, fail) -> tuple:
             method_fail(f"method {label!r}: {error}", named.group(1) if named else None)
         configs.append(MethodConfig(label, name, options, bool(planner.stochastic)))
     return tuple(configs)
+
+
+def _finite(value) -> bool:
+    """False if ``value`` is, or holds (in lists or tables), a NaN or an infinity."""
+    if isinstance(value, float):
+        return math.isfinite(value)
+    if isinstance(value, list):
+        return all(map(_finite, value))
+    if isinstance(value, dict):
+        return all(map(_finite, value.values()))
+    return True
 
 
 def _tables(entries, table: str, fail):

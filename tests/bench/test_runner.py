@@ -12,6 +12,7 @@ from pathlib import Path
 import pytest
 
 from bench.errors import InputError
+from bench.jobs import reproducible
 from bench.lock import FolderLock
 from bench.metadata import PACKAGES, merge
 from bench.progress import Progress
@@ -22,13 +23,8 @@ from bench.trajectory_file import read_npz
 
 sys.path.insert(0, str(Path(__file__).parent))  # --import-mode=importlib: the helper beside us
 from harness_helpers import PAPER_SUITE, TOY_REGISTRY, with_methods  # noqa: E402
+from sweep_helpers import SHORT_TASK  # noqa: E402
 
-SECOND_TASK = """
-[[tasks]]
-name = "short"
-q_start = [0.0, 0.0, 0.0, 0.0, 0.0, 0.0]
-q_goal = [0.3, -0.2, 0.4, 0.5, -0.6, 0.2]
-"""
 
 
 def _suite(*methods: str, extra: str = ""):
@@ -130,7 +126,7 @@ def test_resume_refuses_another_definition_under_the_same_name(tmp_path):
     renamed = PAPER_SUITE.replace('name = "t"', 'name = "u"')
     with pytest.raises(InputError, match="holds runs of suite 't' on robot 'aubo_i5', not of suite 'u'"):
         _sweep(parse_suite(renamed + '[[methods]]\nname = "ruckig"\n', "u.toml", TOY_REGISTRY), tmp_path, resume=True)
-    other = _sweep(_suite('name = "ruckig"\nlabel = "phase"\nsynchronization = "phase"', extra=SECOND_TASK),
+    other = _sweep(_suite('name = "ruckig"\nlabel = "phase"\nsynchronization = "phase"', extra=SHORT_TASK),
                    tmp_path, resume=True)  # new labels and tasks are fine
     assert other.total == 2 and sum(other.counts.values()) == 2
 
@@ -184,13 +180,12 @@ def test_the_pool_kills_a_run_past_the_time_limit_and_survives_a_crash(tmp_path)
 
 
 def test_rows_do_not_depend_on_the_number_of_workers(tmp_path):
-    suite = _suite('name = "ruckig"', 'name = "toy-seeded"', 'name = "toy-fail"', extra=SECOND_TASK)
+    suite = _suite('name = "ruckig"', 'name = "toy-seeded"', 'name = "toy-fail"', extra=SHORT_TASK)
     _sweep(suite, tmp_path / "serial", seeds=2, workers=0)
     _sweep(suite, tmp_path / "pool", seeds=2, workers=2)
 
     def comparable(folder):  # everything but the clock
-        return {run: {k: v for k, v in row.items() if k not in ("planning_time_s", "stats")}
-                for run, row in _rows(folder).items()}
+        return {run: reproducible(row) for run, row in _rows(folder).items()}
 
     serial = comparable(tmp_path / "serial")
     assert len(serial) == 8 and serial == comparable(tmp_path / "pool")

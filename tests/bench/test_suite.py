@@ -17,6 +17,7 @@ from bench.tasks import MARGIN_RAD, MIN_MOVE_RAD, RANDOM_SUITE_TASKS, random_sui
 
 sys.path.insert(0, str(Path(__file__).parent))  # --import-mode=importlib: the helper beside us
 from harness_helpers import PAPER_SUITE, TOY_REGISTRY  # noqa: E402
+from robots.transforms import rpy_of  # noqa: E402
 
 
 
@@ -45,7 +46,8 @@ def test_a_valid_suite_resolves_limits_and_defaults():
 def test_default_methods_are_the_registered_ones_except_those_that_opt_out():
     suite = parse_suite(PAPER_SUITE, "s.toml", TOY_REGISTRY)
     labels = [m.label for m in suite.methods]
-    assert labels == [name for name in TOY_REGISTRY if name != "toy-hidden"]
+    assert labels == [name for name, planner in TOY_REGISTRY.items() if getattr(planner, "default_in_suites", True)]
+    assert "toy-hidden" not in labels and "ruckig" in labels
     assert {m.label: m.stochastic for m in suite.methods}["toy-seeded"] is True
     assert {m.label: m.stochastic for m in suite.methods}["ruckig"] is False
 
@@ -54,6 +56,25 @@ def test_start_equal_to_goal_is_a_valid_task():
     text = PAPER_SUITE.replace("q_goal = [0.0, 1.5708, 0.0, -1.5708, 0.0, 0.0]",
                               "q_goal = [0.5236, 0.0, 2.0944, 1.0472, 1.5708, 1.0472]")
     assert parse_suite(text, "s.toml", TOY_REGISTRY).tasks[0].q_goal == (0.5236, 0.0, 2.0944, 1.0472, 1.5708, 1.0472)
+
+
+def test_an_end_given_as_a_flange_pose_is_the_nearest_ik_solution():
+    robot = robots.load("aubo_i5")
+    q_start = np.array([0.5236, 0.0, 2.0944, 1.0472, 1.5708, 1.0472])
+    q_wanted = np.array([0.3, 0.2, 1.2, 0.4, 1.0, 0.5])
+    pose = robot.fk(q_wanted)
+    xyz, rpy = (", ".join(repr(float(x)) for x in v) for v in (pose[:3, 3], rpy_of(pose)))
+    text = PAPER_SUITE.replace("q_goal = [0.0, 1.5708, 0.0, -1.5708, 0.0, 0.0]",
+                               f"goal_pose = {{ xyz = [{xyz}], rpy = [{rpy}] }}")
+    task = parse_suite(text, "s.toml", TOY_REGISTRY).tasks[0]
+    np.testing.assert_allclose(task.q_start, q_start)
+    np.testing.assert_allclose(robot.fk(task.q_goal), pose, atol=1e-9)
+    solutions = robot.ik(pose)
+    nearest = solutions[np.argmin(np.linalg.norm(solutions - q_start, axis=1))]
+    np.testing.assert_allclose(task.q_goal, nearest, atol=1e-9)
+    flipped = f'name = "t"\nrobot = "aubo_i5"\n[[tasks]]\nname = "back"\nstart_pose = {{ xyz = [{xyz}], rpy = [{rpy}] }}\n' \
+              f"q_goal = {q_start.tolist()}\n"
+    assert parse_suite(flipped, "s.toml", TOY_REGISTRY).tasks[0].q_start == task.q_goal
 
 
 def test_method_selection_by_label_or_name():
@@ -70,7 +91,7 @@ _ERRORS = [
     ("not TOML: a bad header", None, "[[tasks]\n", 8, "not valid TOML: Expected ']]'"),
     ("not TOML: unclosed at the end", None, "seeds = [1,\n", 8, "not valid TOML: Invalid value (at end of document)"),
     ("missing q_start", "q_start = [0.5236, 0.0, 2.0944, 1.0472, 1.5708, 1.0472]\n", "", 4,
-     "task 'table4': missing q_start (a list of 6 joint angles, rad)"),
+     "task 'table4': missing q_start (a list of 6 joint angles, rad; or start_pose = { xyz"),
     ("wrong length", "q_goal = [0.0, 1.5708, 0.0, -1.5708, 0.0, 0.0]", "q_goal = [0.0, 1.5708]", 7,
      "task 'table4': q_goal: expected 6 numbers (one per joint), got 2"),
     ("a string for a number", "q_start = [0.5236,", 'q_start = ["0.5236",', 6,
@@ -105,6 +126,28 @@ _ERRORS = [
     ("zero seeds", 'name = "t"', 'name = "t"\nseeds = 0', 2, "seeds: expected a positive integer, got 0"),
     ("no tasks", None, None, 1, "no [[tasks]]"),
     ("method without a name", None, '\n[[methods]]\nlabel = "x"\n', 9, "method 1: missing name"),
+    ("NaN option", None, '\n[[methods]]\nname = "toy-sleep"\nseconds = nan\n', 11,
+     "method 'toy-sleep': option 'seconds': NaN and infinity are not valid values, got nan"),
+    ("infinite option in a list", None, '\n[[methods]]\nname = "toy-sleep"\nlabel = "z"\nzz = [1, -inf]\n', 12,
+     "method 'z': option 'zz': NaN and infinity are not valid values"),
+    ("unreachable goal pose", "q_goal = [0.0, 1.5708, 0.0, -1.5708, 0.0, 0.0]",
+     "goal_pose = { xyz = [2.0, 0.0, 0.5], rpy = [0.0, 0.0, 0.0] }", 7,
+     "task 'table4': goal_pose: no inverse-kinematics solution: out of reach"),
+    ("pose and joint angles", None, "goal_pose = { xyz = [0.3, 0.0, 0.5], rpy = [0.0, 0.0, 0.0] }\n", 8,
+     "task 'table4': give q_goal or goal_pose, not both"),
+    ("two poses", "q_start = [0.5236, 0.0, 2.0944, 1.0472, 1.5708, 1.0472]\nq_goal = [0.0, 1.5708, 0.0, -1.5708, 0.0, 0.0]",
+     "start_pose = { xyz = [0.3, 0.0, 0.5], rpy = [0, 0, 0] }\ngoal_pose = { xyz = [0.3, 0.1, 0.5], rpy = [0, 0, 0] }", 7,
+     "start_pose and goal_pose: give one end as joint angles"),
+    ("a pose without rpy", "q_goal = [0.0, 1.5708, 0.0, -1.5708, 0.0, 0.0]", "goal_pose = { xyz = [0.3, 0.0, 0.5] }", 7,
+     "goal_pose: expected { xyz = [x, y, z], rpy = [roll, pitch, yaw] } (m, rad), got {'xyz'"),
+    ("a pose of the wrong length", "q_goal = [0.0, 1.5708, 0.0, -1.5708, 0.0, 0.0]",
+     "goal_pose = { xyz = [0.3, 0.0], rpy = [0, 0, 0] }", 7, "goal_pose: xyz: expected 3 numbers (x, y, z), got 2"),
+    ("a pose with NaN", "q_goal = [0.0, 1.5708, 0.0, -1.5708, 0.0, 0.0]",
+     "goal_pose = { xyz = [0.3, 0.0, 0.5], rpy = [0, nan, 0] }", 7, "goal_pose: rpy: every entry must be finite"),
+    ("a pose whose reference is invalid",
+     "q_start = [0.5236, 0.0, 2.0944, 1.0472, 1.5708, 1.0472]\nq_goal = [0.0, 1.5708, 0.0, -1.5708, 0.0, 0.0]",
+     "q_start = [9, 0, 0, 0, 0, 0]\ngoal_pose = { xyz = [0.3, 0.0, 0.5], rpy = [0, 0, 0] }", 6,
+     "q_start: joint 1 = 9 rad is outside the joint range"),
 ]
 
 

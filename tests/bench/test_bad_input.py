@@ -1,0 +1,159 @@
+"""Bad input through the command line, in a subprocess (``python -m bench``): exit code 2, one
+line on stderr naming the problem (file and line for suite files), no traceback, and nothing
+written into the results folder. Start equal to goal is valid: every registered planner gives a
+zero-duration motion or a clean row.
+
+The subprocesses of all cases run a few at a time in one module fixture (each costs about a
+second of interpreter start and imports)."""
+
+from __future__ import annotations
+
+import json
+import os
+import sys
+from concurrent.futures import ThreadPoolExecutor
+from pathlib import Path
+
+import pytest
+
+import methods
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))  # --import-mode=importlib: the helpers beside us
+from harness_helpers import PAPER_SUITE, with_methods  # noqa: E402
+from sweep_helpers import trajbench  # noqa: E402
+
+Q_START = "q_start = [0.5236, 0.0, 2.0944, 1.0472, 1.5708, 1.0472]"
+Q_GOAL = "q_goal = [0.0, 1.5708, 0.0, -1.5708, 0.0, 0.0]"
+RUCKIG = 'name = "ruckig"'
+#: Python run before the command line, so that importing Dask fails as if it were not installed
+WITHOUT_DASK = "import sys; sys.modules['distributed'] = None; sys.modules['dask'] = None"
+
+#: (id, suite text (None: no suite file), the command line after ``trajbench``, where SUITE,
+#: OUT, FILE stand for the suite file, the results folder, and a plain text file; the message)
+CASES = [
+    ("not TOML", PAPER_SUITE.replace('robot = "aubo_i5"', "robot = aubo_i5"), ["run", "SUITE"],
+     "SUITE:2: not valid TOML: Invalid value"),
+    ("missing q_start", PAPER_SUITE.replace(Q_START + "\n", ""), ["run", "SUITE"],
+     "SUITE:4: task 'table4': missing q_start (a list of 6 joint angles, rad; or start_pose"),
+    ("wrong length", PAPER_SUITE.replace(Q_GOAL, "q_goal = [0.0, 1.5708, 0.0]"), ["run", "SUITE"],
+     "SUITE:7: task 'table4': q_goal: expected 6 numbers (one per joint), got 3"),
+    ("a string for a number", PAPER_SUITE.replace("q_goal = [0.0,", 'q_goal = ["zero",'), ["run", "SUITE"],
+     "SUITE:7: task 'table4': q_goal: entry 1 is 'zero', expected a number (rad)"),
+    ("NaN", PAPER_SUITE.replace("q_start = [0.5236,", "q_start = [nan,"), ["run", "SUITE"],
+     "SUITE:6: task 'table4': q_start: every entry must be finite"),
+    ("infinity", PAPER_SUITE + "velocity = [1, 1, inf, 1, 1, 1]\n", ["run", "SUITE"],
+     "SUITE:8: task 'table4': velocity: every entry must be finite"),
+    ("zero limit", PAPER_SUITE + "jerk = [10, 10, 0, 10, 10, 10]\n", ["run", "SUITE"],
+     "SUITE:8: task 'table4': jerk: every limit must be positive"),
+    ("negative limit", PAPER_SUITE + "acceleration = [1, 1, 1, 1, 1, -1]\n", ["run", "SUITE"],
+     "SUITE:8: task 'table4': acceleration: every limit must be positive"),
+    ("start outside the joint range", PAPER_SUITE.replace("q_start = [0.5236,", "q_start = [3.2,"), ["run", "SUITE"],
+     "SUITE:6: task 'table4': q_start: joint 1 = 3.2 rad is outside the joint range"),
+    ("goal outside the joint range", PAPER_SUITE.replace("-1.5708, 0.0, 0.0]", "-1.5708, 0.0, -7.0]"), ["run", "SUITE"],
+     "SUITE:7: task 'table4': q_goal: joint 6 = -7 rad is outside the joint range"),
+    ("unknown robot", PAPER_SUITE.replace('robot = "aubo_i5"', 'robot = "ur5e"'), ["run", "SUITE"],
+     "SUITE:2: unknown robot 'ur5e'; known robots: aubo_i5"),
+    ("unknown method", with_methods(PAPER_SUITE, RUCKIG, 'name = "rrt-star"'), ["run", "SUITE"],
+     "SUITE:13: unknown method 'rrt-star'; registered methods: ruckig"),
+    ("unknown option", with_methods(PAPER_SUITE, 'name = "ruckig"\nsmoothness = 3'), ["run", "SUITE"],
+     "SUITE:11: method 'ruckig': unknown option 'smoothness'; known options:"),
+    ("option of the wrong type", with_methods(PAPER_SUITE, 'name = "ruckig"\nsynchronization = 3'), ["run", "SUITE"],
+     "SUITE:11: method 'ruckig': option 'synchronization': expected 'time' or 'phase', got 3"),
+    ("unreachable pose", PAPER_SUITE.replace(Q_GOAL, "goal_pose = { xyz = [1.5, 0.0, 0.4], rpy = [0.0, 0.0, 0.0] }"),
+     ["run", "SUITE"], "SUITE:7: task 'table4': goal_pose: no inverse-kinematics solution: out of reach:"),
+    ("--seeds 0", with_methods(PAPER_SUITE, RUCKIG), ["run", "SUITE", "--seeds", "0"],
+     "argument --seeds: expected a positive integer, got '0'"),
+    ("--seeds negative", with_methods(PAPER_SUITE, RUCKIG), ["run", "SUITE", "--seeds", "-3"],
+     "argument --seeds: expected a positive integer, got '-3'"),
+    ("--out is a file", with_methods(PAPER_SUITE, RUCKIG), ["run", "SUITE", "--out", "FILE"],
+     "--out FILE: exists and is not a folder"),
+    ("--out inside a file", with_methods(PAPER_SUITE, RUCKIG), ["run", "SUITE", "--out", "FILE/sub"],
+     "--out FILE/sub: cannot create the folder"),
+    ("--time-limit 0", with_methods(PAPER_SUITE, RUCKIG), ["run", "SUITE", "--time-limit", "0"],
+     "argument --time-limit: expected a positive number, got '0'"),
+    ("--executor dask without Dask", with_methods(PAPER_SUITE, RUCKIG), ["run", "SUITE", "--executor", "dask"],
+     "--executor dask needs Dask, which is not installed"),
+    ("check on a text file", None, ["check", "FILE", "FILE"], "FILE:1: not a JSON line of results"),
+    ("check on a folder without results", None, ["check", "OUT", "OUT"], "OUT: no results here"),
+]
+
+
+def _unwritable_folder(tmp: Path) -> Path | None:
+    """A folder this user cannot write to: a read-only one (not for root, who writes anywhere
+    regardless of the mode; for root, /proc/sys if the kernel says it is not writable)."""
+    if os.geteuid() != 0:
+        folder = tmp / "read-only"
+        folder.mkdir(mode=0o500)
+        return folder
+    system = Path("/proc/sys")
+    return system if system.is_dir() and not os.access(system, os.W_OK) else None
+
+
+def _run_case(folder: Path, suite_text: str | None, argv: list[str], prelude: str | None):
+    folder.mkdir()
+    (folder / "FILE").write_text("not results\n")
+    if suite_text is not None:
+        (folder / "SUITE").write_text(suite_text)
+    out = folder / "OUT"
+    args = [str(folder / arg) if arg in ("SUITE", "FILE", "OUT") else arg.replace("FILE", str(folder / "FILE"))
+            for arg in argv]
+    if argv[0] == "run" and "--out" not in argv:
+        args += ["--out", str(out)]
+    if argv[0] == "check":
+        out.mkdir()
+    return trajbench(*args, prelude=prelude)
+
+
+@pytest.fixture(scope="module")
+def outcomes(tmp_path_factory):
+    """Case id -> (the finished subprocess, its folder); all cases run up front, 4 at a time."""
+    tmp = tmp_path_factory.mktemp("bad-input")
+    cases = [(what, text, argv) for what, text, argv, _ in CASES]
+    unwritable = _unwritable_folder(tmp)
+    if unwritable is not None:
+        cases.append(("--out not writable", with_methods(PAPER_SUITE, RUCKIG), ["run", "SUITE", "--out", str(unwritable)]))
+    with ThreadPoolExecutor(max_workers=4) as pool:
+        futures = {what: pool.submit(_run_case, tmp / f"case-{number}", text, argv,
+                                     WITHOUT_DASK if "without Dask" in what else None)
+                   for number, (what, text, argv) in enumerate(cases)}
+        return {what: (future.result(), tmp / f"case-{number}") for number, (what, future) in enumerate(futures.items())}
+
+
+def _assert_refused(done, folder: Path, message: str) -> None:
+    stderr = done.stderr
+    assert done.returncode == 2, stderr
+    assert "Traceback" not in stderr and stderr.count("\n") == 1, stderr
+    assert message.replace("SUITE", str(folder / "SUITE")).replace("FILE", str(folder / "FILE")).replace(
+        "OUT", str(folder / "OUT")) in stderr, stderr
+    out = folder / "OUT"
+    assert not out.exists() or not any(out.iterdir()), sorted(out.iterdir())  # nothing half-done
+    assert (folder / "FILE").read_text() == "not results\n"
+
+
+@pytest.mark.parametrize("what, message", [(what, message) for what, _, _, message in CASES],
+                         ids=[what for what, *_ in CASES])
+def test_bad_input_is_one_line_and_exit_2(outcomes, what, message):
+    _assert_refused(*outcomes[what], message)
+
+
+def test_an_unwritable_output_folder_is_refused(outcomes):
+    if "--out not writable" not in outcomes:
+        pytest.skip("no folder here that this user cannot write to")
+    done, folder = outcomes["--out not writable"]
+    _assert_refused(done, folder, "the folder is not writable")
+
+
+def test_start_equal_to_goal_is_a_zero_duration_motion_or_a_clean_row(tmp_path):
+    """Every registered method (with its defaults) on a task that does not move."""
+    suite = tmp_path / "still.toml"
+    suite.write_text(PAPER_SUITE.replace(Q_GOAL, Q_START.replace("q_start", "q_goal")))
+    out = tmp_path / "out"
+    done = trajbench("run", suite, "--out", out, "--workers", "1", "--time-limit", "60", "--no-report", "--quiet")
+    assert done.returncode == 0 and "Traceback" not in done.stderr, done.stderr
+    rows = [json.loads(line) for line in (out / "results.jsonl").read_text().splitlines()]
+    defaults = [name for name, planner in methods.REGISTRY.items() if getattr(planner, "default_in_suites", True)]
+    assert sorted({row["method"] for row in rows}) == sorted(defaults)
+    assert all(row["lower_bound_s"] == 0.0 and row["gap"] is None for row in rows)
+    for row in rows:  # a judged-feasible motion (standing still), or a method that declines with a reason
+        assert row["status"] == "ok" or (row["status"] == "failed" and row["message"]), row
+    assert {row["method"]: row["duration_s"] for row in rows}["ruckig"] == 0.0
