@@ -88,6 +88,7 @@ from methods import bspline, ga
 from methods.options import build_options
 from methods.plan import Plan, PlanStatus
 from methods.problem import Problem
+from methods.trajectory import at_rest
 
 SEGMENTS = 7
 CONTROL_POINTS = SEGMENTS + 3
@@ -383,10 +384,10 @@ class BSplineGAPlanner:
             check_search_options(options)
         except ValueError as error:
             return Plan(None, time.perf_counter() - start, PlanStatus.FAILED, {}, str(error))
+        if problem.is_stationary:
+            return Plan(at_rest(problem.q_start), time.perf_counter() - start, PlanStatus.OK, {},
+                        "q_start equals q_goal: a zero-duration motion")
         nominal = float(np.max(minimum_durations(problem))) / SEGMENTS
-        if nominal <= 0:
-            return Plan(None, time.perf_counter() - start, PlanStatus.FAILED, {},
-                        "q_start equals q_goal: there is no motion to time")
         rng = np.random.default_rng(seed)
         layout = self.layout(problem, (options.time_range[0] * nominal, options.time_range[1] * nominal), rng)
         fitness = PenaltyFitness(problem, layout, options)

@@ -31,6 +31,7 @@ import numpy as np
 from methods.options import build_options
 from methods.plan import Plan, PlanStatus
 from methods.problem import Problem
+from methods.trajectory import at_rest
 
 # pydrake is imported where it is used: importing it costs ~0.5 s, which every `import methods`
 # would otherwise pay
@@ -78,6 +79,9 @@ class DrakeKtoPlanner:
 
     def plan(self, problem: Problem, seed: int = 0) -> Plan:
         start = time.perf_counter()
+        if problem.is_stationary:  # SNOPT fails on a zero-length move; no motion is optimal
+            return Plan(at_rest(problem.q_start), time.perf_counter() - start, PlanStatus.OK, {},
+                        "q_start equals q_goal: a zero-duration motion")
         guess = straight_line_guess(problem, self.options.order, self.options.control_points)
         optimization = self._program(problem, guess)
         result = self._solver.Solve(optimization.prog())

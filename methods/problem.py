@@ -80,3 +80,8 @@ class Problem:
     def displacement(self) -> np.ndarray:
         """``q_goal - q_start``, (dof,) rad."""
         return self.q_goal - self.q_start
+
+    @property
+    def is_stationary(self) -> bool:
+        """True when the goal is the start: the time-optimal motion is no motion at all."""
+        return bool(np.array_equal(self.q_start, self.q_goal))

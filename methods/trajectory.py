@@ -89,6 +89,11 @@ class PiecewisePolynomial:
         return tuple(out)
 
 
+def at_rest(q) -> PiecewisePolynomial:
+    """The zero-duration trajectory that stays at ``q``, (dof,) rad: the plan of a stationary task."""
+    return PiecewisePolynomial([0.0, 0.0], np.asarray(q, dtype=float)[None, None, :])
+
+
 class TimeScaled:
     """``trajectory`` played ``factor`` times slower (``factor`` < 1: faster).
 

@@ -143,7 +143,7 @@ def test_an_unwritable_output_folder_is_refused(outcomes):
     _assert_refused(done, folder, "the folder is not writable")
 
 
-def test_start_equal_to_goal_is_a_zero_duration_motion_or_a_clean_row(tmp_path):
+def test_start_equal_to_goal_is_a_judged_feasible_motion_for_every_method(tmp_path):
     """Every registered method (with its defaults) on a task that does not move."""
     suite = tmp_path / "still.toml"
     suite.write_text(PAPER_SUITE.replace(Q_GOAL, Q_START.replace("q_start", "q_goal")))
@@ -154,6 +154,7 @@ def test_start_equal_to_goal_is_a_zero_duration_motion_or_a_clean_row(tmp_path):
     defaults = [name for name, planner in methods.REGISTRY.items() if getattr(planner, "default_in_suites", True)]
     assert sorted({row["method"] for row in rows}) == sorted(defaults)
     assert all(row["lower_bound_s"] == 0.0 and row["gap"] is None for row in rows)
-    for row in rows:  # a judged-feasible motion (standing still), or a method that declines with a reason
-        assert row["status"] == "ok" or (row["status"] == "failed" and row["message"]), row
-    assert {row["method"]: row["duration_s"] for row in rows}["ruckig"] == 0.0
+    assert all(row["status"] == "ok" for row in rows), [row for row in rows if row["status"] != "ok"]
+    durations = {row["method"]: row["duration_s"] for row in rows}
+    for name in ("ruckig", "poly5", "bspline-ga", "bspline-uniform", "drake-kto"):
+        assert durations[name] == 0.0
