@@ -24,7 +24,7 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass
-from typing import Literal
+from typing import TYPE_CHECKING, Literal
 
 import numpy as np
 
@@ -32,6 +32,10 @@ from methods.options import build_options
 from methods.plan import Plan, PlanStatus
 from methods.problem import Problem
 from methods.trajectory import at_rest
+
+if TYPE_CHECKING:
+    from pydrake.planning import KinematicTrajectoryOptimization
+    from pydrake.trajectories import BsplineTrajectory
 
 # pydrake is imported where it is used: importing it costs ~0.5 s, which every `import methods`
 # would otherwise pay
