@@ -9,7 +9,6 @@ threading-sensitive large products, so the figure follows single-core speed.
 
 from __future__ import annotations
 
-import statistics
 import time
 
 import numpy as np
@@ -56,8 +55,3 @@ def timed(function):
 def calibration_times(repeats: int = 5) -> list[float]:
     """Wall times of ``repeats`` runs of :func:`workload` after one warm-up run, s."""
     return [seconds for _, seconds in (timed(workload) for _ in range(repeats + 1))][1:]
-
-
-def calibration_time_s(repeats: int = 5) -> float:
-    """Median of :func:`calibration_times`, s."""
-    return statistics.median(calibration_times(repeats))

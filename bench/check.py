@@ -7,13 +7,12 @@ Two results (folders or ``results.jsonl`` files) regress when:
 - a deterministic method's duration rose by more than :data:`DETERMINISTIC_TOLERANCE`
   (relative; runs feasible in both);
 - a stochastic method's median duration over seeds, per task, rose by more than
-  :data:`STOCHASTIC_TOLERANCE` (over the seeds feasible in both);
-- a method's median planning time, normalised by the calibration workload, rose by more than
-  ``time_factor`` -- only when both folders' ``metadata.json`` carry ``calibration_s`` (else a
-  note says planning time was not compared).
+  :data:`STOCHASTIC_TOLERANCE` (over the seeds feasible in both).
 
-Two perf JSON files (``trajbench perf --json``) regress when a method is missing, fails where
-it did not, or its median planning time normalised by the calibration rose by more than
+Planning time is not compared between results (they carry no calibration; a note says so): it
+is gated via perf JSON files. Two perf JSON files (``trajbench perf --json``) regress when a
+method is missing, fails where it did not, or its median planning time (the wall time of
+``plan``, measured by the harness) normalised by the calibration rose by more than
 ``time_factor``. A results folder holding a ``perf.json`` stands for it when the other side is
 a perf file. New runs and new methods are fine. The medians, the in-run calibration and the
 wide factor keep the gate from flaking on a shared machine.
@@ -29,7 +28,7 @@ from pathlib import Path
 from bench import markdown as md
 from bench.errors import InputError
 from bench.perf import PERF_KIND
-from bench.results_file import read_metadata, read_rows, run_key
+from bench.results_file import read_rows, run_key
 
 #: relative rise of a deterministic method's duration that counts as a regression
 DETERMINISTIC_TOLERANCE = 1e-6
@@ -116,8 +115,7 @@ def compare(baseline: Path, current: Path, time_factor: float = 2.0) -> CheckRes
             raise InputError(f"cannot compare {baseline} with {current}: one is a perf file, the other is not")
     if base_perf is not None:
         return compare_perf(base_perf, current_perf, time_factor)
-    return compare_results(read_rows(baseline), read_rows(current), time_factor,
-                           _calibration(baseline), _calibration(current))
+    return compare_results(read_rows(baseline), read_rows(current))
 
 
 def _read_perf(path: Path) -> dict | None:
@@ -144,22 +142,12 @@ def _read_perf(path: Path) -> dict | None:
     return data
 
 
-def _calibration(path: Path) -> float | None:
-    """``calibration_s`` of a results folder's metadata.json (None when absent)."""
-    value = ((read_metadata(path) if path.is_dir() else None) or {}).get("calibration_s")
-    return float(value) if isinstance(value, (int, float)) and value > 0 else None
-
-
-def compare_results(baseline: list[dict], current: list[dict], time_factor: float = 2.0,
-                    baseline_calibration: float | None = None,
-                    current_calibration: float | None = None) -> CheckResult:
+def compare_results(baseline: list[dict], current: list[dict]) -> CheckResult:
     """Compare two lists of result rows (see the module docstring for the rules).
 
     Parameters
     ----------
     baseline, current : rows as read by :func:`bench.results_file.read_rows`
-    time_factor : allowed growth of a normalised planning time
-    baseline_calibration, current_calibration : calibration workload times, s, or None
     """
     now = {run_key(row): row for row in current}
     result = CheckResult(compared=f"{len(baseline)} baseline runs with {len(current)} current runs")
@@ -180,14 +168,8 @@ def compare_results(baseline: list[dict], current: list[dict], time_factor: floa
                 result.regressions.append(Regression("duration", _subject(row), md.seconds(row["duration_s"], 6),
                                                      md.seconds(other["duration_s"], 6), md.percent(rise, 4)))
     result.regressions += _median_regressions(pairs)
-    if baseline_calibration and current_calibration:
-        result.regressions += _time_regressions(pairs, baseline_calibration, current_calibration, time_factor)
-    else:
-        result.notes.append("planning time not compared: metadata.json of "
-                            + " and ".join(name for name, value in (("the baseline", baseline_calibration),
-                                                                    ("the current results", current_calibration))
-                                           if not value)
-                            + " carries no calibration_s")
+    result.notes.append("planning time not compared: it is gated via perf JSON files "
+                        "(trajbench perf --json, then trajbench check on two of them)")
     return result
 
 
@@ -205,19 +187,6 @@ def _median_regressions(pairs: list[tuple[dict, dict]]) -> list[Regression]:
             regressions.append(Regression("median duration", f"{task} / {method} ({len(group)} seeds)",
                                           md.seconds(before), md.seconds(after), md.percent(rise)))
     return regressions
-
-
-def _time_regressions(pairs, baseline_calibration: float, current_calibration: float,
-                      time_factor: float) -> list[Regression]:
-    times: dict[str, tuple[list, list]] = {}
-    for row, other in pairs:
-        if row["planning_time_s"] is not None and other["planning_time_s"] is not None:
-            before, after = times.setdefault(row["method"], ([], []))
-            before.append(row["planning_time_s"])
-            after.append(other["planning_time_s"])
-    return [regression for method, (before, after) in times.items()
-            if (regression := _time_regression(method, statistics.median(before), baseline_calibration,
-                                               statistics.median(after), current_calibration, time_factor))]
 
 
 def _time_regression(method: str, before_s: float, before_calibration: float, after_s: float,

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import shlex
 import sys
 from pathlib import Path
@@ -174,6 +175,8 @@ def _report(args, command: str) -> int:
 
 
 def _perf(args, command: str) -> int:
+    if args.json is not None:
+        _check_writable(args.json)
     if args.scaling is not None:
         return _scaling(args)
     from bench.perf import format_perf, run_perf
@@ -181,8 +184,7 @@ def _perf(args, command: str) -> int:
     result = run_perf(methods=args.methods, repeats=10 if args.repeats is None else args.repeats,
                       warmup=1 if args.warmup is None else args.warmup)
     print(format_perf(result))
-    if args.json is not None:
-        args.json.write_text(json.dumps(result, indent=2) + "\n", encoding="utf-8")
+    _write_json(args.json, result)
     return OK
 
 
@@ -198,9 +200,41 @@ def _scaling(args) -> int:
         suite = suite.select_methods(args.methods)
     result = run_scaling(suite, args.workers, seeds=args.seeds, executor=args.executor, folder=args.keep)
     print(format_scaling(result))
-    if args.json is not None:
-        args.json.write_text(json.dumps(result, indent=2) + "\n", encoding="utf-8")
+    _write_json(args.json, result)
     return OK
+
+
+def _check_writable(path: Path) -> None:
+    """Refuse, before any work, a ``--json`` destination that cannot be written.
+
+    Raises
+    ------
+    InputError
+        when ``path`` is a folder, or its folder does not exist or is not writable.
+    """
+    folder = path.parent
+    if path.is_dir():
+        raise InputError(f"--json {path}: is a folder, expected a file name")
+    if not folder.is_dir():
+        raise InputError(f"--json {path}: the folder {folder} does not exist")
+    if not os.access(folder, os.W_OK) or (path.exists() and not os.access(path, os.W_OK)):
+        raise InputError(f"--json {path}: not writable")
+
+
+def _write_json(path: Path | None, result: dict) -> None:
+    """Write ``result`` as indented JSON to ``path`` (nothing when None).
+
+    Raises
+    ------
+    InputError
+        when the file cannot be written after all (checked beforehand by :func:`_check_writable`).
+    """
+    if path is None:
+        return
+    try:
+        path.write_text(json.dumps(result, indent=2) + "\n", encoding="utf-8")
+    except OSError as error:
+        raise InputError(f"--json {path}: cannot write: {error.strerror or error}") from error
 
 
 def _check(args, command: str) -> int:

@@ -64,7 +64,7 @@ class RunJob:
         Parameters
         ----------
         status : one of :data:`STATUSES`
-        planning_time_s : s, as the method timed itself (wall time to the failure or the kill
+        planning_time_s : s, wall time of ``plan`` measured by the harness (to the failure or the kill
             for a run that raised or timed out)
         verdict : the judge's ``Verdict.to_dict()``; None when there is no trajectory to judge
         message : the plan's message or the error

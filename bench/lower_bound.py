@@ -18,6 +18,11 @@ def per_joint_minimum_durations(problem: Problem) -> np.ndarray:
     Returns
     -------
     (dof,) s
+
+    Raises
+    ------
+    ValueError
+        when Ruckig finds no profile (e.g. a valid but tiny limit outside its numerical range)
     """
     # Deliberately not shared with methods/ruckig_planner.py: the bound must not carry a
     # contestant's code (tests cross-check it against the GA's independent closed form).
@@ -28,12 +33,22 @@ def per_joint_minimum_durations(problem: Problem) -> np.ndarray:
     inp.max_acceleration = problem.acceleration
     inp.max_jerk = problem.jerk
     trajectory = ruckig.Trajectory(problem.dof)
-    result = ruckig.Ruckig(problem.dof).calculate(inp, trajectory)
+    try:
+        result = ruckig.Ruckig(problem.dof).calculate(inp, trajectory)
+    except ruckig.RuckigError as error:
+        raise ValueError(f"Ruckig found no per-joint profile ({_first_line(error)}); a limit may be too "
+                         "small or too large for its numerics") from None
     if result not in (ruckig.Result.Working, ruckig.Result.Finished):
-        raise RuntimeError(f"Ruckig could not compute the per-joint bound: {result}")
+        raise ValueError(f"Ruckig found no per-joint profile: {result.name}")
     return np.asarray(trajectory.independent_min_durations, dtype=float)
 
 
 def lower_bound(problem: Problem) -> float:
     """Certified minimum duration, s: ``max_j T_j*`` over the per-joint optimal durations."""
     return float(np.max(per_joint_minimum_durations(problem), initial=0.0))
+
+
+def _first_line(error: Exception) -> str:
+    """The first non-empty line of Ruckig's message, without its tag and its dump of the input."""
+    lines = [line.strip() for line in str(error).splitlines() if line.strip()]
+    return lines[0].removeprefix("[ruckig] ").removesuffix(" input:") if lines else type(error).__name__

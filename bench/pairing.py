@@ -12,6 +12,11 @@ from methods.bspline_nlp import BsplineNlpOptions
 #: the options classes (with the defaults) of the methods that are paired
 _OPTIONS = {"bspline-ga": bspline_ga.BSplineGAOptions, "bspline-nlp": BsplineNlpOptions}
 
+#: the bspline-ga options an ``init="ga"`` bspline-nlp hands its inner GA (GA option -> NLP
+#: option, as ``BsplineNlpPlanner._ga_start`` builds it); the inner GA's other options are defaults
+_INNER_GA_OPTIONS = {"population": "ga_population", "generations": "ga_generations", "per_joint": "per_joint",
+                     "samples": "samples", "margin": "margin"}
+
 
 def option(results: ResultSet, label: str, key: str):
     """Option ``key`` of the config ``label``: the suite's value, else the method's default
@@ -35,14 +40,29 @@ def nlp_labels(results: ResultSet, init: str) -> list[str]:
 
 def nlp_partner(results: ResultSet, ga: str, init: str) -> str | None:
     """The first bspline-nlp label over the same parametrization as the GA config ``ga``
-    (segments, per_joint) started with ``init``; for ``init="ga"``, one whose inner GA has
-    ``ga``'s population and generations, so that it polishes that very GA's solution per seed."""
+    (segments, per_joint) started with ``init``; for ``init="ga"``, one whose inner GA is ``ga``
+    itself (:func:`is_inner_ga`), so that it polishes that very GA's solution per seed."""
     for label in nlp_labels(results, init):
-        same_ga = init != "ga" or all(option(results, label, f"ga_{key}") == option(results, ga, key)
-                                      for key in ("population", "generations"))
-        if same_ga and all(option(results, label, key) == option(results, ga, key) for key in ("segments", "per_joint")):
+        same_family = all(option(results, label, key) == option(results, ga, key) for key in ("segments", "per_joint"))
+        if same_family and (init != "ga" or is_inner_ga(results, ga, label)):
             return label
     return None
+
+
+def is_inner_ga(results: ResultSet, ga: str, nlp: str) -> bool:
+    """Whether the GA config ``ga`` runs exactly the GA that the ``init="ga"`` NLP config ``nlp``
+    starts from: the options the NLP hands over equal, every other GA option at its default."""
+    for field in dataclasses.fields(bspline_ga.BSplineGAOptions):
+        handed = _INNER_GA_OPTIONS.get(field.name)
+        inner = option(results, nlp, handed) if handed else field.default
+        if _comparable(option(results, ga, field.name)) != _comparable(inner):
+            return False
+    return True
+
+
+def _comparable(value):
+    """``value`` with lists as tuples (a suite's ``[0.5, 2.0]`` equals a default ``(0.5, 2.0)``)."""
+    return tuple(value) if isinstance(value, list) else value
 
 
 def per_seed_excess(ga_runs: list[dict], nlp_runs: list[dict]) -> list[tuple[str, float]]:

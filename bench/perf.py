@@ -2,9 +2,10 @@
 
 Each method plans the paper's task ``warmup`` times (not measured: imports, caches, one-time
 builds such as the NLP's CasADi function), then ``repeats`` times (measured). Reported per
-method: median / min / max of ``Plan.planning_time_s`` (the method's own clock around its
-work) and of the wall time around ``plan``, the first call's time and stats timings (one-time
-builds show there), and the median planning time as a ratio to the calibration workload
+method: median / min / max of the wall time of ``plan``, measured by the harness (what
+``trajbench check`` gates on), the median of the method's self-reported
+``Plan.planning_time_s`` beside it, the first call's time and stats timings (one-time builds
+show there), and the median planning time as a ratio to the calibration workload
 (:mod:`bench.calibration`) timed in the same process before and after the methods, so that
 figures from different machines compare.
 """
@@ -25,8 +26,8 @@ from bench.suite import load_suite
 
 #: what a perf JSON file says it is
 PERF_KIND = "trajbench-perf"
-#: version of the perf JSON layout
-PERF_FORMAT = 1
+#: version of the perf JSON layout (2: ``planning_time_s`` is the harness's wall time)
+PERF_FORMAT = 2
 #: the suite and task perf runs on
 PERF_SUITE, PERF_TASK = "paper", "table4"
 #: calibration repeats before and after the methods
@@ -97,9 +98,10 @@ def measure(planner, problem, repeats: int, warmup: int) -> dict:
     Returns
     -------
     dict: ``stochastic``; ``runs`` (measured), ``failed`` (measured runs whose plan FAILED or
-    raised); ``planning_time_s`` and ``wall_time_s`` {median, min, max} over the measured runs
-    that returned a plan (None if none did); ``first_call`` {planning_time_s, stats_time_s}
-    of the very first call; ``stats_time_s`` {stats key: median} for the numeric stats whose
+    raised); ``planning_time_s`` (wall time of ``plan``, measured here, s) and
+    ``method_planning_time_s`` (the method's own ``Plan.planning_time_s``, s) {median, min,
+    max} over the measured runs that returned a plan (None if none did); ``first_call``
+    {planning_time_s, method_planning_time_s, stats_time_s} of the very first call; ``stats_time_s`` {stats key: median} for the numeric stats whose
     key ends in ``_time_s``; ``ratio_to_calibration`` (filled by :func:`run_perf`); ``error``
     (the first exception text, or None)
     """
@@ -112,15 +114,16 @@ def measure(planner, problem, repeats: int, warmup: int) -> dict:
             calls.append((None, None))
     measured = calls[warmup:]
     plans = [(plan, wall) for plan, wall in measured if plan is not None]
-    first_plan = calls[0][0]
+    first_plan, first_wall = calls[0]
     return {
         "stochastic": bool(planner.stochastic),
         "runs": repeats,
         "failed": sum(plan is None or plan.status.value != "ok" for plan, _ in measured),
-        "planning_time_s": _spread([plan.planning_time_s for plan, _ in plans]),
-        "wall_time_s": _spread([wall for _, wall in plans]),
+        "planning_time_s": _spread([wall for _, wall in plans]),
+        "method_planning_time_s": _spread([plan.planning_time_s for plan, _ in plans]),
         "first_call": None if first_plan is None else {
-            "planning_time_s": first_plan.planning_time_s, "stats_time_s": _stats_times(first_plan.stats)},
+            "planning_time_s": first_wall, "method_planning_time_s": first_plan.planning_time_s,
+            "stats_time_s": _stats_times(first_plan.stats)},
         "stats_time_s": _median_stats_times([plan.stats for plan, _ in plans]),
         "ratio_to_calibration": None,
         "error": error,
@@ -161,17 +164,17 @@ def format_perf(result: dict) -> str:
              ""]
     rows = []
     for name, entry in result["methods"].items():
-        times, walls = entry["planning_time_s"], entry["wall_time_s"]
+        times, claimed = entry["planning_time_s"], entry["method_planning_time_s"]
         first = entry["first_call"]
         stats = ", ".join(f"{key} {md.elapsed(value)}" for key, value in entry["stats_time_s"].items())
         if entry["failed"]:
             stats = f"{entry['failed']} failed" + (f" ({entry['error']})" if entry["error"] else "") + (f"; {stats}" if stats else "")
         rows.append([name,
                      *(md.elapsed(times[k]) if times else "—" for k in ("median", "min", "max")),
-                     md.elapsed(walls["median"]) if walls else "—",
+                     md.elapsed(claimed["median"]) if claimed else "—",
                      f"{entry['ratio_to_calibration']:.4g}" if entry["ratio_to_calibration"] is not None else "—",
                      md.elapsed(first["planning_time_s"]) if first else "—",
                      stats or ""])
-    lines.append(md.table(["method", "median", "min", "max", "wall (median)", "x calibration", "first call",
-                           "stats (median)"], rows, "lrrrrrrl"))
+    lines.append(md.table(["method", "median", "min", "max", "method's own (median)", "x calibration",
+                           "first call", "stats (median)"], rows, "lrrrrrrl"))
     return "\n".join(lines)

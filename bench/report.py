@@ -109,7 +109,7 @@ _HOW_TO_READ = """\
 How to read this:
 - **gap** = duration / certified bound − 1; the bound (the slowest joint's own jerk-limited optimum, computed by Ruckig) is a duration no motion can beat, so a gap is ≥ 0 for every feasible run.
 - **feasible** = passed the independent judge (velocity, acceleration, jerk, rest at both ends, consistent derivatives, joint range); status `ok` means feasible.
-- Every duration, ratio and verdict is the judge's, computed from the trajectory; planning times are measured around `plan`. Figures show angles in degrees; everything else is SI (rad, s)."""
+- Every duration, ratio and verdict is the judge's, computed from the trajectory; planning times are the wall time of `plan`, measured by the harness (not the method's own claim). Figures show angles in degrees; everything else is SI (rad, s)."""
 
 
 def render(out_dir: Path) -> Path:
@@ -241,7 +241,8 @@ class _Report:
         else:
             timing = f"{md.seconds(statistics.median(durations))} [{md.seconds(min(durations))}, {md.seconds(max(durations))}]{mark}"
         ratios = [_worst(chosen, name) for name in ("velocity", "acceleration", "jerk")]
-        gap = statistics.median(durations) / bound - 1 if durations and bound else None
+        # no gap from infeasible durations: a starred duration is shown, its gap is not
+        gap = statistics.median(durations) / bound - 1 if feasible and bound else None
         return [timing, f"{len(feasible)}/{len(runs)}", *(md.ratio(r) for r in ratios), md.percent(gap)]
 
     def _why_not_feasible(self, labels: list[str]) -> list[str]:
@@ -420,8 +421,8 @@ class _Report:
                          _iqr(times, md.elapsed) if times else "—",
                          f"{statistics.median(evaluations):.0f}" if evaluations else "—"])
         return "\n".join(["## Planning time", "",
-                          "Wall time of `plan` per run, as measured around it (including any one-time set-up "
-                          "the method does in that call); fitness evaluations where the method counts them. "
+                          "Wall time of `plan` per run, measured by the harness, not the method's own claim "
+                          "(it includes any one-time set-up the method does in that call); fitness evaluations where the method counts them. "
                           "`trajbench perf` measures planning time properly (warm-up, repeats, calibration).", "",
                           md.table(["method", "runs", "median", "IQR", "evaluations (median)"], rows)])
 

@@ -7,6 +7,7 @@ file); :class:`ResultSet` falls back on the rows wherever ``metadata.json`` is m
 from __future__ import annotations
 
 import json
+import math
 from pathlib import Path
 
 from bench.errors import InputError
@@ -46,7 +47,9 @@ def read_rows(path: Path) -> list[dict]:
     ------
     InputError
         naming the file and line, for a line that is not a JSON object, a missing field, a
-        field of the wrong type, an unknown status, a repeated run_id, or a file without runs.
+        field of the wrong type, an unknown status, a run with status ``ok`` or ``feasible``
+        true but no finite duration_s >= 0 (0 is a stationary task), a repeated run_id, or a
+        file without runs.
     """
     file = results_path(path)
     try:
@@ -89,6 +92,10 @@ def _check_row(row, where: str) -> None:
         value = row[name]
         if value is not None and (not isinstance(value, (int, float)) or isinstance(value, bool)):
             raise InputError(f"{where}: {name} must be a number or null, got {value!r}")
+    duration = row["duration_s"]
+    if (row["status"] == "ok" or row["feasible"]) and (duration is None or not math.isfinite(duration)
+                                                       or duration < 0):
+        raise InputError(f"{where}: a feasible run needs a finite duration_s >= 0, got {duration!r}")
 
 
 def read_metadata(folder: Path) -> dict | None:

@@ -114,7 +114,8 @@ def run_sweep(suite: Suite, out_dir: Path, *, seeds: int | None = None, resume: 
         for bad options (Dask missing included), an output folder that cannot be used, one
         locked by another runner, one holding results (without ``resume`` / ``overwrite``) or
         holding results of a different suite definition, a Dask scheduler that cannot be
-        reached; and when the executor cannot go on (the runs finished so far are stored).
+        reached, a task whose lower bound cannot be computed; and when the executor cannot go on
+        (the runs finished so far are stored).
         Nothing is written to ``out_dir`` before the executor is ready.
     """
     stream = stream if stream is not None else sys.stderr
@@ -124,11 +125,10 @@ def run_sweep(suite: Suite, out_dir: Path, *, seeds: int | None = None, resume: 
     if workers is None and address is None:
         workers = default_workers()
     out_dir = Path(out_dir)
+    bounds = _lower_bounds(suite)
     _prepare_folder(out_dir)
     with FolderLock(out_dir):
         previous, stored_keys = _previous_sweeps(suite, out_dir, resume, overwrite)
-        robot = robots.load(suite.robot)
-        bounds = {task.name: lower_bound(task.problem(robot)) for task in suite.tasks}
         jobs = expand(suite, seeds, bounds)
         todo = [job for job in jobs if job.key not in stored_keys]
         summary = SweepSummary(out_dir, len(jobs), len(jobs) - len(todo))
@@ -160,6 +160,18 @@ def run_sweep(suite: Suite, out_dir: Path, *, seeds: int | None = None, resume: 
         if render and not summary.interrupted:
             summary.report = _render(out_dir, summary.notes)
     return summary
+
+
+def _lower_bounds(suite: Suite) -> dict[str, float]:
+    """Task name -> its certified lower bound, s; InputError naming the task when there is none."""
+    robot = robots.load(suite.robot)
+    bounds = {}
+    for task in suite.tasks:
+        try:
+            bounds[task.name] = lower_bound(task.problem(robot))
+        except ValueError as error:
+            raise InputError(f"task {task.name!r}: cannot compute the lower bound: {error}") from None
+    return bounds
 
 
 def _previous_sweeps(suite: Suite, out_dir: Path, resume: bool, overwrite: bool) -> tuple[list, set]:

@@ -251,9 +251,9 @@ def population_extrema(T, Q, samples_per_segment: int):
     Each of the n - 3 segments is sampled at ``samples_per_segment`` equally spaced u in
     [0, 1], both ends included (so both sides of every knot, where the jerk jumps), and each
     segment's largest sample is refined by the vertex of a parabola through it and its
-    neighbours. Against dense evaluation the result is within 4e-4 (relative) with 16 samples
-    and within 1e-3 with 12, even for wild random splines. An individual whose t(u) is not
-    strictly increasing at some sample gets ``inf``.
+    neighbours. Against 2048 samples on 8000 random clamped splines the result was never
+    above and at most 2.5e-4 (velocity), 1.0e-3 (acceleration) and 2.6e-3 (jerk) below,
+    relative, with 16 samples, 3e-5 with 64 and 5e-7 with 256. An individual whose t(u) is not strictly increasing at some sample gets ``inf``.
 
     Parameters
     ----------

@@ -27,13 +27,23 @@ A_j, J_j are the maxima of |velocity|, |acceleration|, |jerk| of joint j over th
 trajectory and V_js, A_js, J_js the critical values, all in degrees (Table 2's units). The
 maxima are sampled at ``samples`` equally spaced u per segment, both ends included (both sides
 of every knot), with a parabolic refinement of each segment's peak
-(:func:`methods.bspline.population_extrema`: within 4e-4 of the true maxima at the default 16
-samples). The critical values are the problem's limits times (1 - ``margin``), default 1e-3:
-the margin covers the sampling error, so that what the method calls feasible the judge
-(1 ms sampling plus both sides of every knot) also does. An individual is feasible by the method's
-own check when no penalty applies and t(u) is strictly increasing. The planner returns the
-fittest feasible individual the GA saw, or, if there was none, the fittest one (and says so in
+(:func:`methods.bspline.population_extrema`). The critical values are the problem's limits
+times (1 - ``margin``), default 1e-3. An individual is feasible by the method's own check when
+no penalty applies and t(u) is strictly increasing. The planner returns the fittest feasible
+individual the GA saw, or, if there was none, the fittest one (and says so in
 ``Plan.message``).
+
+The 16-sample check is fast but not exact: it underestimates the true maxima by up to 2.5e-4
+(velocity), 1.0e-3 (acceleration) and 2.6e-3 (jerk), relative, measured against 2048 samples
+on 8000 random clamped splines; e.g. ``bspline-random`` seed 3 on the paper's task reads a
+jerk ratio of 0.99900 at 16 samples and 1.00090 at 64. So the winner is measured again at
+:data:`DENSE_SAMPLES` samples per segment (within 5e-7 of the true maxima), and that dense
+measurement decides: with ``time_scaling`` the winner's time control points are multiplied by
+the factor c that puts its dense maxima on the critical values, in either direction (c > 1
+when the 16-sample check was optimistic, c < 1 when it was pessimistic; c is in
+``stats["dense_check"]["time_rescale"]``); without it, ``feasible_by_own_check`` is the dense
+verdict. Either way the returned trajectory is within the critical values, i.e. the judge
+(1 ms sampling plus both sides of every knot) sees ratios of about 1 - ``margin``.
 
 Where ``bspline-ga`` departs from the paper's letter, and why (each is an option; the paper's
 choice is one setting away, and ``bspline-ga-paper`` uses the paper's choices throughout):
@@ -63,7 +73,9 @@ time genes decode onto ``time_range`` x h. Defaults:
 
 - ``bspline-ga``: [0.95, 1.05]. With time scaling these genes only shape the time law (the
   scale is decoded), and a near-uniform law is close to the best: on the paper's task equal
-  increments lose 0.2 % against the family optimum (3.5702 s vs 3.5631 s). Measured on the
+  increments lose 0.2 % against the family optimum (3.5702 s vs 3.5644 s; the optimum is
+  3.5644 s with the 1e-3 margin both methods use and 3.5631 s at the exact limits, see
+  :mod:`methods.bspline_nlp`). Measured on the
   paper's task and five other tasks (random ones and a velocity-limited long move), this
   band beats wider ones: 20 seeds on the paper's task give a median of 3.579 s with
   [0.95, 1.05], 3.600 s with [0.9, 1.11] and 3.624 s with [0.8, 1.25]; the GA's imprecision
@@ -95,6 +107,8 @@ CONTROL_POINTS = SEGMENTS + 3
 INTERIOR = CONTROL_POINTS - 6
 #: segments whose third differences are shape genes; the others follow from the clamped ends
 SHAPE_SEGMENTS = (1, 2, 4, 5)
+#: u samples per segment of the winner's dense re-measurement (module doc)
+DENSE_SAMPLES = 256
 
 
 def minimum_durations(problem: Problem) -> np.ndarray:
@@ -368,7 +382,11 @@ class BSplineGAPlanner:
     Options = BSplineGAOptions
 
     def __init__(self, **options):
+        """Raises ValueError for an unknown option, a wrong type or a value out of range."""
         self.options = build_options(self.Options, options)
+        check_search_options(self.options)
+        self.settings = ga.GASettings(self.options.population, self.options.generations, self.options.crossover,
+                                      self.options.mutation, self.options.bits, self.options.coding)
 
     def layout(self, problem: Problem, time_range, rng: np.random.Generator):
         """The genome layout for ``problem``; ``time_range`` is already in s."""
@@ -378,12 +396,6 @@ class BSplineGAPlanner:
     def plan(self, problem: Problem, seed: int = 0) -> Plan:
         start = time.perf_counter()
         options = self.options
-        try:
-            settings = ga.GASettings(options.population, options.generations, options.crossover,
-                                     options.mutation, options.bits, options.coding)
-            check_search_options(options)
-        except ValueError as error:
-            return Plan(None, time.perf_counter() - start, PlanStatus.FAILED, {}, str(error))
         if problem.is_stationary:
             return Plan(at_rest(problem.q_start), time.perf_counter() - start, PlanStatus.OK, {},
                         "q_start equals q_goal: a zero-duration motion")
@@ -391,10 +403,12 @@ class BSplineGAPlanner:
         rng = np.random.default_rng(seed)
         layout = self.layout(problem, (options.time_range[0] * nominal, options.time_range[1] * nominal), rng)
         fitness = PenaltyFitness(problem, layout, options)
-        result = ga.run(fitness, layout.low, layout.high, settings, rng)
-        feasible = result.best_feasible_values is not None
-        winner = result.best_feasible_values if feasible else result.best_values
+        result = ga.run(fitness, layout.low, layout.high, self.settings, rng)
+        found_feasible = result.best_feasible_values is not None
+        winner = result.best_feasible_values if found_feasible else result.best_values
         T, R = fitness.control_points(winner[None])
+        T, dense_check = fitness.dense_check(T, R)
+        feasible = dense_check["feasible"]
         trajectory = bspline.ParametricBSplineTrajectory(T[0], problem.q_start + R[0] * problem.displacement)
         stats = {
             "history": {"best_fitness": result.history_fitness.tolist(),
@@ -403,11 +417,13 @@ class BSplineGAPlanner:
             "genome": layout.describe(winner),
             "time_scale": float(PenaltyFitness.durations(T)[0]
                                 / PenaltyFitness.durations(layout.control_points(winner[None])[0])[0]),
-            "fitness": result.best_feasible_fitness if feasible else result.best_fitness,
+            "fitness": result.best_feasible_fitness if found_feasible else result.best_fitness,
             "feasible_by_own_check": feasible,
+            "dense_check": dense_check,
             "decoding_ranges": {"low": layout.low.tolist(), "high": layout.high.tolist()},
         }
-        message = "" if feasible else "no individual met the limits by the method's own check; returning the fittest"
+        message = ("" if feasible else "the returned individual exceeds the limits by the method's own dense check"
+                   if found_feasible else "no individual met the limits by the method's own check; returning the fittest")
         return Plan(trajectory, time.perf_counter() - start, PlanStatus.OK, stats, message)
 
 
@@ -469,19 +485,64 @@ class PenaltyFitness:
         knots = bspline.knot_times(T)
         return knots[:, -1] - knots[:, 0]
 
+    def maxima(self, T: np.ndarray, R: np.ndarray, samples: int) -> list[np.ndarray]:
+        """Max |velocity|, |acceleration|, |jerk|: three (pop, dof) arrays, deg/s^k, at ``samples`` u per segment."""
+        return [np.rad2deg(extremum * self.scale) for extremum in bspline.population_extrema(T, R, samples)]
+
+    def ratios(self, maxima: list[np.ndarray]) -> np.ndarray:
+        """(3, pop) the largest maximum / critical value over the joints: velocity, acceleration, jerk."""
+        return np.array([np.max(m / c, axis=1) for m, c in zip(maxima, self.critical)])
+
+    def scale_factors(self, maxima: list[np.ndarray]) -> np.ndarray:
+        """(pop,) the factor c on T putting the maxima on the critical values (V ~ 1/c, A ~ 1/c^2,
+        J ~ 1/c^3), raised by 1e-9 against rounding; inf where none exists."""
+        with np.errstate(invalid="ignore", divide="ignore"):
+            factor = np.max([ratio ** (1 / k) for k, ratio in enumerate(self.ratios(maxima), start=1)], axis=0)
+        return np.where(np.isfinite(factor) & (factor > 0), factor * (1 + 1e-9), np.inf)
+
+    @staticmethod
+    def rescaled(maxima: list[np.ndarray], factor: np.ndarray) -> list[np.ndarray]:
+        """The maxima after T is multiplied by ``factor`` (pop,)."""
+        return [m / factor[:, None] ** k for k, m in enumerate(maxima, start=1)]
+
+    def dense_check(self, T: np.ndarray, R: np.ndarray):
+        """The winner re-measured at :data:`DENSE_SAMPLES` (module doc), rescaled if time scaling is on.
+
+        Parameters
+        ----------
+        T : (1, n) s ;  R : (1, n, columns), as :meth:`control_points` returns them
+
+        Returns
+        -------
+        T : (1, n) s, the time control points to return
+        check : dict, JSON-ready: ``samples``, ``ratios_before_rescale`` and ``ratios`` (largest
+            dense maximum / critical value over the joints, per quantity), ``time_rescale`` (the
+            factor applied to T, 1 without time scaling) and ``feasible``
+        """
+        maxima = self.maxima(T, R, DENSE_SAMPLES)
+        before = self.ratios(maxima)[:, 0]
+        factor = np.ones(1)
+        if self.options.time_scaling:
+            found = self.scale_factors(maxima)
+            factor = np.where(np.isfinite(found), found, 1.0)
+            T = T * factor[:, None]
+            maxima = self.rescaled(maxima, factor)
+        after = self.ratios(maxima)[:, 0]
+        names = ("velocity", "acceleration", "jerk")
+        feasible = bool(bspline.is_time_monotone(T)[0] and np.all(after <= 1.0))
+        return T, {"samples": DENSE_SAMPLES, "ratios_before_rescale": dict(zip(names, before.tolist())),
+                   "ratios": dict(zip(names, after.tolist())), "time_rescale": float(factor[0]),
+                   "feasible": feasible}
+
     def evaluate(self, values: np.ndarray):
         """T (pop, n) s (time-scaled if the option says so), R (pop, n, columns), fitness, feasible."""
         T, R = self.layout.control_points(values)
-        extrema = bspline.population_extrema(T, R, self.options.samples)
-        maxima = [np.rad2deg(extremum * self.scale) for extremum in extrema]  # (pop, dof) deg/s^k
+        maxima = self.maxima(T, R, self.options.samples)  # (pop, dof) deg/s^k
         monotone = bspline.is_time_monotone(T)
         if self.options.time_scaling:
-            with np.errstate(invalid="ignore", divide="ignore"):
-                factor = np.max([np.max(m / c, axis=1) ** (1 / k)
-                                 for k, (m, c) in enumerate(zip(maxima, self.critical), start=1)], axis=0)
-            factor = np.where(np.isfinite(factor) & (factor > 0), factor * (1 + 1e-9), np.inf)
+            factor = self.scale_factors(maxima)
             T = T * factor[:, None]
-            maxima = [m / factor[:, None] ** k for k, m in enumerate(maxima, start=1)]
+            maxima = self.rescaled(maxima, factor)
         penalty = np.zeros(len(values))
         within = monotone.copy()
         for maximum, critical, weight in zip(maxima, self.critical, self.weights):

@@ -15,8 +15,10 @@ the normalised form ``V / limit`` so that every constraint is of order one); inc
 ``>= MIN_INCREMENT_S`` (strictly increasing t(u)); and the free joint control points inside
 the joint range (sufficient for the whole path by the convex-hull property). ``samples`` and
 ``margin`` default to the GA's own check (16, 1e-3), so both methods solve the same problem:
-the margin covers what sampling can miss between samples (measured below 4e-4 at 16 samples),
-so the limits hold on the judge's dense sampling, not only at the NLP's samples.
+the margin is meant to cover what sampling can miss between samples. It does not always:
+16 samples underestimate the true maxima by up to 2.6e-3 (jerk) and 1.0e-3 (acceleration),
+relative, on random clamped splines (:mod:`methods.bspline_ga` re-measures its winner densely
+for that reason); the NLP's solutions are not re-measured, so the judge's ratios are the check.
 
 Solution strategy (``init="uniform"``, deterministic):
 
@@ -31,9 +33,10 @@ Solving the full problem directly from the uniform guess did as well on 7 segmen
 and unreliable with 20 (hundreds of iterations, some runs failing at max_iter); the two phases
 took 20-40 iterations with 7 segments and 30-75 with 20 on the paper's task and 30 random ones.
 With ``init="ga"`` phase 2 starts from the GA's solution for the same seed instead. The problem
-is not convex and IPOPT finds a local optimum: on the paper's task most starts end at 3.5644 s,
-but some GA solutions lie in another basin (seed 1 of the full GA polishes to 3.5702 s), which
-is what ``init="ga"`` is there to show.
+is not convex and IPOPT finds a local optimum: on the paper's task the family optimum is
+3.5644 s with the default 1e-3 margin (most starts end there) and 3.5631 s at the exact limits
+(``margin=0`` reaches 3.56308 s), but some GA solutions lie in another basin (seed 1 of the
+full GA polishes to 3.5702 s), which is what ``init="ga"`` is there to show.
 
 The CasADi problem is built once per shape (dof, segments, samples, per_joint) and IPOPT
 settings, and cached in this module: the problem data (q_start, q_goal and the three limit
@@ -171,6 +174,10 @@ class BsplineNlpPlanner:
         if o.init == "ga" and o.segments != GA_SEGMENTS:
             raise ValueError(f"option 'init': 'ga' needs segments={GA_SEGMENTS} (the GA's family), got {o.segments}")
         self.stochastic = o.init == "ga"
+        # the GA whose solution phase 2 starts from (built here so that its options are checked now)
+        self._ga = (BSplineGAPlanner(per_joint=o.per_joint, population=o.ga_population,
+                                     generations=o.ga_generations, samples=o.samples, margin=o.margin)
+                    if o.init == "ga" else None)
 
     def plan(self, problem: Problem, seed: int = 0) -> Plan:
         start = time.perf_counter()
@@ -197,10 +204,7 @@ class BsplineNlpPlanner:
     def _ga_start(self, problem: Problem, shape: _NlpShape, seed: int, stats: dict):
         """Phase 2's start from the ``bspline-ga`` plan of the same parametrisation, check and
         seed: (x0, no multipliers), or why there is none."""
-        o = self.options
-        ga = BSplineGAPlanner(per_joint=o.per_joint, population=o.ga_population, generations=o.ga_generations,
-                              samples=o.samples, margin=o.margin)
-        ga_plan = ga.plan(problem, seed=seed)
+        ga_plan = self._ga.plan(problem, seed=seed)
         stats.update(ga_status=ga_plan.status.value, ga_planning_time_s=ga_plan.planning_time_s,
                      ga_duration_s=None if ga_plan.trajectory is None else ga_plan.trajectory.duration)
         if ga_plan.trajectory is None:

@@ -12,7 +12,8 @@ def build_options(options_class, given: dict):
     Parameters
     ----------
     options_class : a dataclass whose fields have simple annotations (int, float, bool, str,
-        typing.Literal[...], or a union of those with None)
+        typing.Literal[...], list[X], tuple[X, ...], tuple[X, Y] (length and element types
+        checked), or a union of those with None)
     given : dict, option name -> value
 
     Raises
@@ -37,7 +38,7 @@ def _matches(value, hint) -> bool:
     if origin in (typing.Union, getattr(__import__("types"), "UnionType", None)):
         return any(_matches(value, arg) for arg in typing.get_args(hint))
     if origin in (list, tuple):
-        return isinstance(value, (list, tuple))
+        return isinstance(value, (list, tuple)) and _elements_match(value, hint)
     if hint is type(None):
         return value is None
     if hint is float:
@@ -49,7 +50,20 @@ def _matches(value, hint) -> bool:
     return True
 
 
+def _elements_match(value, hint) -> bool:
+    """Length and element types of a list or tuple ``value`` against ``list[X]``, ``tuple[X, ...]``
+    or ``tuple[X, Y, ...]`` (fixed length); a bare ``list`` or ``tuple`` accepts any elements."""
+    args = typing.get_args(hint)
+    if not args:
+        return True
+    if typing.get_origin(hint) is list or (len(args) == 2 and args[1] is Ellipsis):
+        return all(_matches(element, args[0]) for element in value)
+    return len(value) == len(args) and all(_matches(element, arg) for element, arg in zip(value, args))
+
+
 def _describe(hint) -> str:
     if typing.get_origin(hint) is typing.Literal:
         return " or ".join(repr(a) for a in typing.get_args(hint))
+    if typing.get_origin(hint) in (list, tuple):
+        return str(hint)
     return getattr(hint, "__name__", str(hint))

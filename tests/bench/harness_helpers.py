@@ -1,6 +1,7 @@
 """Shared by the harness tests: the paper's task as suite text, and misbehaving planners (one
-that raises, one that fails, one whose trajectory is NaN, one that sleeps, one that kills its
-interpreter, a seeded one, one that is not a default method).
+that raises, one that fails, one whose trajectory is NaN, one that sleeps, one that understates
+its planning time, one that kills its interpreter, a seeded one, one that is not a default
+method).
 
 The planners live in an importable module (not in a test file) so that worker processes can
 unpickle them; ``TOY_REGISTRY`` is ``methods.REGISTRY`` plus these, passed to the runner
@@ -88,6 +89,19 @@ class SleepingPlanner(_Toy):
         return Plan(None, self.options.seconds, PlanStatus.FAILED, {}, "woke up")
 
 
+class UnderstatingPlanner(_Toy):
+    """Ruckig's motion after a 0.2 s sleep, claiming it planned in 1 ns."""
+
+    name = "toy-understate"
+    #: how long it sleeps, s
+    SLEEP_S = 0.2
+
+    def plan(self, problem, seed=0):
+        time.sleep(self.SLEEP_S)
+        plan = methods.REGISTRY["ruckig"]().plan(problem)
+        return Plan(plan.trajectory, 1e-9, stats={"claim": "instant"})
+
+
 class CrashingPlanner(_Toy):
     name = "toy-crash"
 
@@ -144,7 +158,7 @@ class _Slowed:
 
 
 TOYS = (RaisingPlanner, FailingPlanner, NanPlanner, SleepingPlanner, CrashingPlanner, SeededPlanner,
-        HiddenPlanner)
+        HiddenPlanner, UnderstatingPlanner)
 
 #: methods.REGISTRY plus the toys
 TOY_REGISTRY = {**methods.REGISTRY, **{toy.name: toy for toy in TOYS}}

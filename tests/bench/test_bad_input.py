@@ -45,6 +45,8 @@ CASES = [
      "SUITE:8: task 'table4': velocity: every entry must be finite"),
     ("zero limit", PAPER_SUITE + "jerk = [10, 10, 0, 10, 10, 10]\n", ["run", "SUITE"],
      "SUITE:8: task 'table4': jerk: every limit must be positive"),
+    ("limit too small for Ruckig", with_methods(PAPER_SUITE + "jerk = [1e-300, 1, 1, 1, 1, 1]\n", RUCKIG), ["run", "SUITE"],
+     "task 'table4': cannot compute the lower bound: Ruckig found no per-joint profile"),
     ("negative limit", PAPER_SUITE + "acceleration = [1, 1, 1, 1, 1, -1]\n", ["run", "SUITE"],
      "SUITE:8: task 'table4': acceleration: every limit must be positive"),
     ("start outside the joint range", PAPER_SUITE.replace("q_start = [0.5236,", "q_start = [3.2,"), ["run", "SUITE"],

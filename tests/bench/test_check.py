@@ -13,6 +13,7 @@ import pytest
 
 from bench.check import compare, compare_perf, compare_results
 from bench.errors import InputError
+from bench.results_file import read_rows
 from methods.bspline_ga import BSplineUniformPlanner
 from methods.ruckig_planner import RuckigPlanner
 from methods.toppra_planner import ToppraPlanner
@@ -34,12 +35,10 @@ def current(tmp_path_factory, paper_problem):
     return folder, rows
 
 
-def _doctored(tmp_path, rows, change, metadata=None) -> Path:
+def _doctored(tmp_path, rows, change) -> Path:
     rows = copy.deepcopy(rows)
     change(rows)
     write_rows(tmp_path, rows)
-    if metadata is not None:
-        (tmp_path / "metadata.json").write_text(json.dumps(metadata))
     return tmp_path
 
 
@@ -109,22 +108,14 @@ def test_missing_runs_regress_new_runs_do_not(current):
     assert compare_results(fewer, rows).ok
 
 
-def test_planning_time_compared_only_with_calibrations(current, tmp_path):
-    _, rows = current
-
-    def slower(baseline):  # the current runs took 3x longer than the baseline's
-        for row in baseline:
-            row["planning_time_s"] /= 3
-    without = compare_results([dict(r, planning_time_s=r["planning_time_s"] / 3) for r in rows], rows)
-    assert without.ok and "planning time not compared" in without.notes[0]
-    same_machine = {"calibration_s": 0.05}
-    baseline = _doctored(tmp_path / "b", rows, slower, same_machine)
-    now = _doctored(tmp_path / "c", rows, lambda r: None, same_machine)
-    regressions = compare(baseline, now).regressions
-    assert {r.kind for r in regressions} == {"planning time"} and len(regressions) == len(CONFIGS)
-    slower_machine = _doctored(tmp_path / "d", rows, lambda r: None, {"calibration_s": 0.15})
-    assert compare(baseline, slower_machine).ok  # 3x slower machine: the same normalised time
-    assert not compare(baseline, now, time_factor=3.5).regressions
+def test_results_do_not_gate_planning_time_and_say_where_it_is_gated(current, tmp_path):
+    folder, rows = current
+    slower = _doctored(tmp_path, rows, lambda baseline: [row.update(planning_time_s=row["planning_time_s"] * 10)
+                                                        for row in baseline])
+    result = compare(folder, slower)
+    assert result.ok and result.notes == ["planning time not compared: it is gated via perf JSON files "
+                                          "(trajbench perf --json, then trajbench check on two of them)"]
+    assert "note: planning time not compared: it is gated via perf JSON files" in result.format()
 
 
 def _perf(calibration, medians, failed=0):
@@ -187,3 +178,21 @@ def test_command_line_exit_codes(current, tmp_path):
     assert same.returncode == 0 and "no regression" in same.stdout
     assert regressed.returncode == 1 and "| duration | table4 / ruckig / seed 0 |" in regressed.stdout
     assert bad.returncode == 2 and "not a JSON line" in bad.stderr and "Traceback" not in bad.stderr
+
+
+@pytest.mark.parametrize("duration", [None, -0.1, float("nan"), float("inf")])
+@pytest.mark.parametrize("status, feasible", [("ok", True), ("ok", False), ("infeasible", True)])
+def test_a_feasible_row_without_a_finite_duration_is_an_input_error(current, tmp_path, duration, status,
+                                                                     feasible):
+    folder, rows = current
+    bad = _doctored(tmp_path, rows, lambda rows: rows[1].update(status=status, feasible=feasible,
+                                                                duration_s=duration))
+    with pytest.raises(InputError, match=r"results\.jsonl:[0-9]+: a feasible run needs a finite duration_s >= 0"):
+        compare(folder, bad)
+
+
+def test_a_stationary_run_of_zero_duration_is_valid(current, tmp_path):
+    folder, rows = current
+    still = _doctored(tmp_path, rows, lambda rows: [row.update(status="ok", feasible=True, duration_s=0.0)
+                                                    for row in rows])
+    assert len(read_rows(still)) == len(rows)

@@ -95,6 +95,11 @@ def _bad_cases(tmp_path: Path):
         (["fly"], "invalid choice: 'fly'"),
         (["report", tmp_path / "nowhere"], "not a results folder"),
         (["export", tmp_path, "x"], "the following arguments are required: --csv"),
+        # refused before the benchmark runs, not with a traceback after it
+        (["perf", "--methods", "ruckig", "--json", "/proc/x/y.json"],
+         "--json /proc/x/y.json: the folder /proc/x does not exist"),
+        (["perf", "--scaling", suite, "--json", tmp_path / "nowhere" / "f.json"], "nowhere does not exist"),
+        (["perf", "--methods", "ruckig", "--json", tmp_path], "is a folder, expected a file name"),
     ]
 
 

@@ -14,17 +14,16 @@ from bench.check import compare
 from bench.errors import InputError
 from bench.perf import PERF_KIND, format_perf, measure, paper_problem, run_perf
 from bench.suite import SUITES_DIR
-from methods.bspline_ga import BSplineGAPlanner
+from methods.bspline_nlp import BsplineNlpPlanner
 
 
 @pytest.fixture
 def paper_suite_loads():
-    """perf reads the paper's task from the bundled paper suite, which loads once every method it
-    names is registered (as in tests/bench/test_suite.py)."""
+    """perf reads the paper's task from the bundled paper suite, which loads only when every method
+    it names is registered (as tests/bench/test_suite.py requires): a hard failure otherwise."""
     declared = {m["name"] for m in tomllib.loads((SUITES_DIR / "paper.toml").read_text())["methods"]}
     unregistered = sorted(declared - set(methods.REGISTRY))
-    if unregistered:
-        pytest.skip(f"paper suite does not load yet: {', '.join(unregistered)} not registered")
+    assert not unregistered, f"bench/suites/paper.toml names unregistered methods: {', '.join(unregistered)}"
 
 
 def test_calibration_workload_is_deterministic():
@@ -45,6 +44,8 @@ def test_perf_runs_on_the_papers_task_and_is_json_safe(tmp_path, paper_suite_loa
     assert ruckig["ratio_to_calibration"] == pytest.approx(times["median"] / result["calibration_s"])
     assert "calculation_time_s" in ruckig["stats_time_s"]  # Ruckig's own clock, from its stats
     assert ruckig["first_call"]["planning_time_s"] > 0
+    claimed = ruckig["method_planning_time_s"]
+    assert claimed["min"] <= claimed["median"] <= claimed["max"]
     path = tmp_path / "perf.json"
     path.write_text(json.dumps(result))
     assert compare(path, path).ok  # the gate reads what perf writes
@@ -53,7 +54,7 @@ def test_perf_runs_on_the_papers_task_and_is_json_safe(tmp_path, paper_suite_loa
 
 
 def test_a_failing_planner_is_counted(paper_suite_loads):
-    entry = measure(BSplineGAPlanner(population=1), paper_problem(), repeats=2, warmup=0)
+    entry = measure(BsplineNlpPlanner(max_iter=1), paper_problem(), repeats=2, warmup=0)  # IPOPT stops
     assert entry["failed"] == 2 and entry["runs"] == 2
     assert entry["planning_time_s"]["median"] >= 0  # a FAILED plan still reports its time
 
@@ -65,3 +66,16 @@ def test_bad_input():
         run_perf(methods=["ruckig"], repeats=0)
     with pytest.raises(InputError, match="warmup"):
         run_perf(methods=["ruckig"], repeats=1, warmup=-1)
+
+
+def test_perf_reports_the_harness_wall_time_not_the_method_s_claim(paper_suite_loads):
+    import sys
+    from pathlib import Path
+    sys.path.insert(0, str(Path(__file__).parent))  # --import-mode=importlib: the helper beside us
+    from harness_helpers import UnderstatingPlanner
+
+    entry = measure(UnderstatingPlanner(), paper_problem(), repeats=1, warmup=0)
+    assert entry["planning_time_s"]["min"] >= UnderstatingPlanner.SLEEP_S
+    assert entry["first_call"]["planning_time_s"] >= UnderstatingPlanner.SLEEP_S
+    assert entry["method_planning_time_s"] == {"median": 1e-9, "min": 1e-9, "max": 1e-9}
+    assert entry["first_call"]["method_planning_time_s"] == 1e-9

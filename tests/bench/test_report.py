@@ -20,11 +20,12 @@ from methods.ruckig_planner import RuckigPlanner
 from methods.toppra_planner import ToppraPlanner
 
 sys.path.insert(0, str(Path(__file__).parent))  # --import-mode=importlib: make the helper beside us importable
+from harness_helpers import FailingPlanner  # noqa: E402
 from results_builder import build_folder, write_rows  # noqa: E402
 
 CONFIGS = [
     ("bspline-ga", BSplineGAPlanner, {"population": 10, "generations": 5}),
-    ("ga-broken", BSplineGAPlanner, {"population": 1}),  # a real FAILED plan
+    ("ga-broken", FailingPlanner, {}),  # a FAILED plan
     ("toppra", ToppraPlanner, {}),
     ("ruckig", RuckigPlanner, {}),
 ]
@@ -66,16 +67,17 @@ def test_numbers_are_the_judges(folder):
     toppra = _row(rows, "table4__toppra__s0")
     line = next(line for line in text.splitlines() if line.startswith("| toppra | "))
     assert f"{md.seconds(toppra['duration_s'])} \\* | 0/1 |" in line  # shown, but not feasible
+    assert line.rstrip().endswith("| — |")  # but no gap from an infeasible duration
     assert f"**toppra** not feasible in 1 run(s); violates {', '.join(toppra['violated'])}" in text
 
 
 def test_failed_and_infeasible_runs_are_counted_and_listed(folder):
     path, rows = folder
     text = (path / "report.md").read_text()
-    assert "| ga-broken | 6 | 0 | 0 | 6 | 0 | 0.0 % | ∞ |" in text  # aggregates: 6 failed of 6
-    assert "**ga-broken** not feasible in 3 run(s); failed: need population >= 2" in text
+    assert "| ga-broken | 2 | 0 | 0 | 2 | 0 | 0.0 % | ∞ |" in text  # aggregates: 2 failed of 2
+    assert "**ga-broken** not feasible in 1 run(s); failed: no solution found (toy)" in text
     failures = text.split("## Failures")[1]
-    assert "| ga-broken | failed |" in failures and "need population >= 2" in failures
+    assert "| ga-broken | failed |" in failures and "no solution found (toy)" in failures
     not_ok = sum(row["status"] != "ok" for row in rows)
     assert f"{not_ok} run(s) are not ok" in failures
 

@@ -22,7 +22,7 @@ from bench.suite import parse_suite
 from bench.trajectory_file import read_npz
 
 sys.path.insert(0, str(Path(__file__).parent))  # --import-mode=importlib: the helper beside us
-from harness_helpers import PAPER_SUITE, TOY_REGISTRY, with_methods  # noqa: E402
+from harness_helpers import PAPER_SUITE, TOY_REGISTRY, UnderstatingPlanner, with_methods  # noqa: E402
 from sweep_helpers import SHORT_TASK  # noqa: E402
 
 
@@ -71,7 +71,8 @@ def test_a_sweep_records_every_run_with_its_status(tmp_path):
 
     failed = rows["table4__toy-fail__s0"]
     assert failed["status"] == "failed" and failed["message"] == "no solution found (toy)"
-    assert failed["stats"] == {"iterations": 3} and failed["planning_time_s"] == 0.01
+    assert failed["stats"] == {"iterations": 3, "method_planning_time_s": 0.01}
+    assert failed["planning_time_s"] >= 0
 
     nan = rows["table4__toy-nan__s0"]
     assert nan["status"] == "infeasible" and nan["feasible"] is False and nan["trajectory"] is None
@@ -242,3 +243,10 @@ def test_a_task_without_motion_gives_a_zero_duration_row(tmp_path):
     assert row["status"] == "ok" and row["duration_s"] == 0.0
     assert row["lower_bound_s"] == 0.0 and row["gap"] is None
     assert read_npz(tmp_path / row["trajectory"])["t"].tolist() == [0.0, 0.0]
+
+
+def test_a_row_records_the_harness_wall_time_not_the_method_s_claim(tmp_path):
+    _sweep(_suite('name = "toy-understate"'), tmp_path)
+    row = _rows(tmp_path)["table4__toy-understate__s0"]
+    assert row["status"] == "ok" and row["planning_time_s"] >= UnderstatingPlanner.SLEEP_S
+    assert row["stats"] == {"method_planning_time_s": 1e-9, "claim": "instant"}

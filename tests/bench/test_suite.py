@@ -194,12 +194,9 @@ def test_paper_suite_lists_every_registered_method():
 
 
 @pytest.mark.parametrize("name", ["paper", "segments", "quick"])
-def test_bundled_suites_load_once_their_methods_are_registered(name):
+def test_bundled_suites_name_only_registered_methods_and_load(name):
     unregistered = sorted(set(_declared_methods(name)) - set(methods.REGISTRY))
-    if unregistered:
-        with pytest.raises(InputError, match="unknown method"):
-            load_suite(name)
-        pytest.skip(f"not registered yet: {', '.join(unregistered)}")
+    assert not unregistered, f"bench/suites/{name}.toml names unregistered methods: {', '.join(unregistered)}"
     suite = load_suite(name)
     assert suite.tasks[0].name == "table4"
     if name == "paper":

@@ -63,7 +63,8 @@ def test_bspline_ga_plan_carries_history_and_genome(paper_problem):
     assert plan.stats["evaluations"] == 16 * 8
     assert np.array(plan.stats["genome"]["interior_ratios"]).shape == (4, 1)
     assert len(plan.stats["genome"]["time_increments_s"]) == 9
-    assert history["best_duration_s"][-1] == pytest.approx(plan.trajectory.duration)
+    rescale = plan.stats["dense_check"]["time_rescale"]
+    assert history["best_duration_s"][-1] * rescale == pytest.approx(plan.trajectory.duration)
     assert plan.stats["feasible_by_own_check"]
 
 
@@ -121,8 +122,32 @@ def test_stochastic_and_options_are_checked():
         REGISTRY["bspline-ga"](population="many")
 
 
-@pytest.mark.parametrize("options", [dict(population=1), dict(samples=2), dict(margin=1.0),
-                                     dict(time_range=(0.0, 1.0)), dict(shape_range=-0.1)])
-def test_bad_settings_give_a_failed_plan(paper_problem, options):
-    plan = REGISTRY["bspline-ga"](**options).plan(paper_problem)
-    assert plan.status.value == "failed" and plan.trajectory is None and plan.message
+@pytest.mark.parametrize("options, name", [(dict(population=1), "population"), (dict(samples=2), "samples"),
+                                           (dict(margin=1.0), "margin"), (dict(margin=-5.0), "margin"),
+                                           (dict(time_range=(0.0, 1.0)), "time_range"),
+                                           (dict(time_range=[1, "a"]), "time_range"),
+                                           (dict(shape_range=-0.1), "shape_range")])
+def test_bad_settings_are_rejected_at_construction(options, name):
+    with pytest.raises(ValueError, match=name):
+        REGISTRY["bspline-ga"](**options)
+
+
+def test_winner_is_rescaled_onto_the_limits_by_the_dense_check(paper_problem):
+    plan = REGISTRY["bspline-random"]().plan(paper_problem, seed=3)  # 16 samples miss its jerk peak by 2e-3
+    check = plan.stats["dense_check"]
+    assert check["ratios_before_rescale"]["jerk"] > 1 and check["time_rescale"] > 1
+    assert max(check["ratios"].values()) <= 1
+    verdict = judge(paper_problem, plan.trajectory)
+    assert verdict.feasible and plan.stats["feasible_by_own_check"]
+    margin = bg.BSplineRandomOptions().margin
+    assert max(verdict.max_ratio.values()) <= 1 - margin + 1e-6
+
+
+def test_without_time_scaling_the_dense_check_decides_feasibility(paper_problem):
+    for seed in (0, 1):
+        plan = REGISTRY["bspline-ga"](**TINY, time_scaling=False, time_range=(0.9, 1.6)).plan(paper_problem, seed=seed)
+        check = plan.stats["dense_check"]
+        assert check["time_rescale"] == 1.0 and check["ratios"] == check["ratios_before_rescale"]
+        assert plan.stats["feasible_by_own_check"] == (max(check["ratios"].values()) <= 1)
+        if plan.stats["feasible_by_own_check"]:
+            assert judge(paper_problem, plan.trajectory).feasible
