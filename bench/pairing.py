@@ -7,15 +7,10 @@ import dataclasses
 
 from bench.results_file import ResultSet
 from methods import bspline_ga
-from methods.bspline_nlp import BsplineNlpOptions
+from methods.bspline_nlp import INNER_GA_OPTIONS, BsplineNlpOptions
 
 #: the options classes (with the defaults) of the methods that are paired
 _OPTIONS = {"bspline-ga": bspline_ga.BSplineGAOptions, "bspline-nlp": BsplineNlpOptions}
-
-#: the bspline-ga options an ``init="ga"`` bspline-nlp hands its inner GA (GA option -> NLP
-#: option, as ``BsplineNlpPlanner._ga_start`` builds it); the inner GA's other options are defaults
-_INNER_GA_OPTIONS = {"population": "ga_population", "generations": "ga_generations", "per_joint": "per_joint",
-                     "samples": "samples", "margin": "margin"}
 
 
 def option(results: ResultSet, label: str, key: str):
@@ -53,7 +48,7 @@ def is_inner_ga(results: ResultSet, ga: str, nlp: str) -> bool:
     """Whether the GA config ``ga`` runs exactly the GA that the ``init="ga"`` NLP config ``nlp``
     starts from: the options the NLP hands over equal, every other GA option at its default."""
     for field in dataclasses.fields(bspline_ga.BSplineGAOptions):
-        handed = _INNER_GA_OPTIONS.get(field.name)
+        handed = INNER_GA_OPTIONS.get(field.name)
         inner = option(results, nlp, handed) if handed else field.default
         if _comparable(option(results, ga, field.name)) != _comparable(inner):
             return False

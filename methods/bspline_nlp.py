@@ -74,6 +74,12 @@ _WARM_START = {"ipopt.warm_start_init_point": "yes", "ipopt.mu_init": 1e-6,
                "ipopt.warm_start_mult_bound_push": 1e-9}
 
 
+#: the bspline-ga options that ``init="ga"`` hands its inner GA (GA option -> NLP option); the
+#: inner GA's other options are bspline-ga's defaults
+INNER_GA_OPTIONS = {"population": "ga_population", "generations": "ga_generations", "per_joint": "per_joint",
+                    "samples": "samples", "margin": "margin"}
+
+
 @dataclass(frozen=True)
 class BsplineNlpOptions:
     """Options of :class:`BsplineNlpPlanner`.
@@ -175,8 +181,7 @@ class BsplineNlpPlanner:
             raise ValueError(f"option 'init': 'ga' needs segments={GA_SEGMENTS} (the GA's family), got {o.segments}")
         self.stochastic = o.init == "ga"
         # the GA whose solution phase 2 starts from (built here so that its options are checked now)
-        self._ga = (BSplineGAPlanner(per_joint=o.per_joint, population=o.ga_population,
-                                     generations=o.ga_generations, samples=o.samples, margin=o.margin)
+        self._ga = (BSplineGAPlanner(**{ga: getattr(o, nlp) for ga, nlp in INNER_GA_OPTIONS.items()})
                     if o.init == "ga" else None)
 
     def plan(self, problem: Problem, seed: int = 0) -> Plan:
