@@ -98,9 +98,8 @@ import numpy as np
 
 from methods import bspline, ga
 from methods.options import build_options
-from methods.plan import Plan, PlanStatus
+from methods.plan import Plan, PlanStatus, stationary_plan
 from methods.problem import Problem
-from methods.trajectory import at_rest
 
 SEGMENTS = 7
 CONTROL_POINTS = SEGMENTS + 3
@@ -397,8 +396,7 @@ class BSplineGAPlanner:
         start = time.perf_counter()
         options = self.options
         if problem.is_stationary:
-            return Plan(at_rest(problem.q_start), time.perf_counter() - start, PlanStatus.OK, {},
-                        "q_start equals q_goal: a zero-duration motion")
+            return stationary_plan(problem, start)
         nominal = float(np.max(minimum_durations(problem))) / SEGMENTS
         rng = np.random.default_rng(seed)
         layout = self.layout(problem, (options.time_range[0] * nominal, options.time_range[1] * nominal), rng)

@@ -29,9 +29,8 @@ from typing import TYPE_CHECKING, Literal
 import numpy as np
 
 from methods.options import build_options
-from methods.plan import Plan, PlanStatus
+from methods.plan import Plan, PlanStatus, stationary_plan
 from methods.problem import Problem
-from methods.trajectory import at_rest
 
 if TYPE_CHECKING:
     from pydrake.planning import KinematicTrajectoryOptimization
@@ -84,8 +83,7 @@ class DrakeKtoPlanner:
     def plan(self, problem: Problem, seed: int = 0) -> Plan:
         start = time.perf_counter()
         if problem.is_stationary:  # SNOPT fails on a zero-length move; no motion is optimal
-            return Plan(at_rest(problem.q_start), time.perf_counter() - start, PlanStatus.OK, {},
-                        "q_start equals q_goal: a zero-duration motion")
+            return stationary_plan(problem, start)
         guess = straight_line_guess(problem, self.options.order, self.options.control_points)
         optimization = self._program(problem, guess)
         result = self._solver.Solve(optimization.prog())

@@ -3,9 +3,10 @@
 from __future__ import annotations
 
 import enum
+import time
 from dataclasses import dataclass, field
 
-from methods.trajectory import Trajectory
+from methods.trajectory import Trajectory, at_rest
 
 
 class PlanStatus(str, enum.Enum):
@@ -33,3 +34,15 @@ class Plan:
     status: PlanStatus = PlanStatus.OK
     stats: dict = field(default_factory=dict)
     message: str = ""
+
+
+def stationary_plan(problem, started: float) -> Plan:
+    """The plan of a task whose goal is its start: no motion, zero duration.
+
+    Parameters
+    ----------
+    problem : Problem with ``is_stationary``
+    started : float, ``time.perf_counter()`` when ``plan`` began, s
+    """
+    return Plan(at_rest(problem.q_start), time.perf_counter() - started, PlanStatus.OK, {},
+                "q_start equals q_goal: a zero-duration motion")
