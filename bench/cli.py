@@ -138,8 +138,8 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def _run(args, command: str) -> int:
-    from bench.runner import run_sweep
-    from bench.suite import load_suite
+    from bench.sweep.runner import run_sweep
+    from bench.sweep.suite import load_suite
 
     suite = load_suite(args.suite)
     if args.methods:
@@ -147,23 +147,23 @@ def _run(args, command: str) -> int:
     out_dir = args.out if args.out is not None else Path("reports") / suite.name
     summary = run_sweep(suite, out_dir, seeds=args.seeds, resume=args.resume, overwrite=args.overwrite,
                         workers=args.workers, time_limit_s=args.time_limit, executor=args.executor,
-                        address=args.address, quiet=args.quiet, command=command, render=not args.no_report)
+                        address=args.address, quiet=args.quiet, command=command)
     if summary.interrupted:
         print(f"trajbench: interrupted; {summary.describe()}. Run the same command with --resume "
               "to finish the sweep.", file=sys.stderr)
         return INTERRUPTED
     if not args.quiet:
-        for note in summary.notes:
-            print(f"trajbench: {note}", file=sys.stderr)
         print(f"trajbench: {summary.describe()}", file=sys.stderr)
-    if summary.report is not None:
-        print(summary.report)
+    if not args.no_report:
+        from bench.report.document import render
+
+        print(render(out_dir))
     return OK
 
 
 def _report(args, command: str) -> int:
-    from bench.report import render
-    from bench.store import STORE_FILE, ResultStore
+    from bench.report.document import render
+    from bench.sweep.store import STORE_FILE, ResultStore
 
     if not args.out_dir.is_dir():
         raise InputError(f"{args.out_dir}: not a results folder")
@@ -179,7 +179,7 @@ def _perf(args, command: str) -> int:
         _check_writable(args.json)
     if args.scaling is not None:
         return _scaling(args)
-    from bench.perf import format_perf, run_perf
+    from bench.perf.planning_time import format_perf, run_perf
 
     result = run_perf(methods=args.methods, repeats=10 if args.repeats is None else args.repeats,
                       warmup=1 if args.warmup is None else args.warmup)
@@ -189,8 +189,8 @@ def _perf(args, command: str) -> int:
 
 
 def _scaling(args) -> int:
-    from bench.scaling import format_scaling, run_scaling
-    from bench.suite import load_suite
+    from bench.perf.scaling import format_scaling, run_scaling
+    from bench.sweep.suite import load_suite
 
     if args.repeats is not None or args.warmup is not None:
         raise InputError("--repeats and --warmup time single plans; --scaling times whole sweeps once per "
@@ -238,7 +238,7 @@ def _write_json(path: Path | None, result: dict) -> None:
 
 
 def _check(args, command: str) -> int:
-    from bench.check import compare
+    from bench.perf.check import compare
 
     result = compare(args.baseline, args.current, time_factor=args.time_factor)
     print(result.format())
@@ -246,7 +246,7 @@ def _check(args, command: str) -> int:
 
 
 def _export(args, command: str) -> int:
-    from bench.export import write_csv
+    from bench.report.controller_csv import write_csv
 
     print(write_csv(args.out_dir, args.run_id, args.rate, args.controller, args.out))
     return OK

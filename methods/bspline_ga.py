@@ -1,90 +1,25 @@
 """The paper's method (secs. 4-6): a genetic algorithm over the parametric cubic B-spline.
 
 Four planners share one class, :class:`BSplineGAPlanner`, and differ only in their options and
-genome layout (how a decoded genome becomes the control points T and Q):
+genome layout (how a decoded genome becomes the time control points T and joint control
+points Q):
 
-- ``bspline-ga`` (Table 4, exp. 1, rest-to-rest-correct): Q clamped at both ends
-  (:func:`methods.bspline.clamped_control_points`); 4 shape genes for the 4 interior control
-  points (one set for every joint as in sec. 5.1, or one per joint with ``per_joint=True``) and
-  9 time genes for the increments T[k+1] - T[k]: 13 genes x 10 bits = the paper's 130 bits.
-  Zero velocity and acceleration at both ends follow from the clamping.
-- ``bspline-ga-paper``: the paper as written: 6 path-point ratios and 7 segment times,
-  interpolated to 10 control points by eq. (9) (:class:`PathPointLayout`), plain binary
-  coding, the penalty fitness without time scaling.
-- ``bspline-uniform`` (exp. 2): the clamped form with the interior control points at the
-  uniformly spaced ratios 1/5 .. 4/5; only the 9 time genes are searched.
-- ``bspline-random`` (exp. 3): the clamped form with the interior control-point ratios drawn
-  from the run's seed (i.i.d. uniform on ``ratio_range``, in draw order, the same for every
-  joint); only the time genes are searched. Exps. 2 and 3 use the clamped form so that they are
-  rest-to-rest and comparable with ``bspline-ga``; "path point" there reads "interior control
-  point".
+- ``bspline-ga``: Q clamped at both ends (rest to rest), 4 shape genes (the third differences
+  of the interior ratio control points; one set for every joint, or one per joint with
+  ``per_joint=True``) and 9 time genes, 13 genes x 10 bits;
+- ``bspline-ga-paper``: the paper's eq. (9) path-point interpolation, binary coding, penalty
+  fitness without time scaling, as written;
+- ``bspline-uniform`` / ``bspline-random`` (Table 4, exps. 2, 3): fixed uniform / seeded random
+  interior ratios, only the time genes searched.
 
-A ratio r places a control point (or path point) at q_start + r (q_goal - q_start), per joint.
+Fitness: the paper's eqs. (15)-(16), the maxima sampled at ``samples`` u per segment; with
+``time_scaling`` (default) every individual is scaled onto the limits, so the fitness ranks
+shapes by their shortest feasible duration. The winner is re-measured at
+:data:`DENSE_SAMPLES` per segment and rescaled on that measurement.
 
-Fitness (eqs. 15-16): Fit = K / (K_t D + sum_j E_j), D the duration (the sum of the segment
-times), E_j = K_V [V_j > V_js] V_j + K_A [A_j > A_js] A_j + K_J [J_j > J_js] J_j, where V_j,
-A_j, J_j are the maxima of |velocity|, |acceleration|, |jerk| of joint j over the whole
-trajectory and V_js, A_js, J_js the critical values, all in degrees (Table 2's units). The
-maxima are sampled at ``samples`` equally spaced u per segment, both ends included (both sides
-of every knot), with a parabolic refinement of each segment's peak
-(:func:`methods.bspline.population_extrema`). The critical values are the problem's limits
-times (1 - ``margin``), default 1e-3. An individual is feasible by the method's own check when
-no penalty applies and t(u) is strictly increasing. The planner returns the fittest feasible
-individual the GA saw, or, if there was none, the fittest one (and says so in
-``Plan.message``).
-
-The 16-sample check is fast but not exact: it underestimates the true maxima by up to 2.5e-4
-(velocity), 1.0e-3 (acceleration) and 2.6e-3 (jerk), relative, measured against 2048 samples
-on 8000 random clamped splines; e.g. ``bspline-random`` seed 3 on the paper's task reads a
-jerk ratio of 0.99900 at 16 samples and 1.00090 at 64. So the winner is measured again at
-:data:`DENSE_SAMPLES` samples per segment (within 5e-7 of the true maxima), and that dense
-measurement decides: with ``time_scaling`` the winner's time control points are multiplied by
-the factor c that puts its dense maxima on the critical values, in either direction (c > 1
-when the 16-sample check was optimistic, c < 1 when it was pessimistic; c is in
-``stats["dense_check"]["time_rescale"]``); without it, ``feasible_by_own_check`` is the dense
-verdict. Either way the returned trajectory is within the critical values, i.e. the judge
-(1 ms sampling plus both sides of every knot) sees ratios of about 1 - ``margin``.
-
-Where ``bspline-ga`` departs from the paper's letter, and why (each is an option; the paper's
-choice is one setting away, and ``bspline-ga-paper`` uses the paper's choices throughout):
-
-- ``time_scaling`` (default True): the time genes set the shape of the time law, and the
-  decoder multiplies every individual's time control points by the factor c that puts its
-  sampled maxima exactly on the critical values (velocity, acceleration and jerk scale exactly
-  as 1/c, 1/c^2, 1/c^3). Every individual is then feasible by construction, eq. (15)'s penalty
-  stays zero, and the fitness K / (K_t c D) ranks shapes by their shortest feasible duration.
-  The family searched is unchanged (every (shape, scale) pair is a member). Without it, the GA
-  spends most of its 10,000 evaluations on the penalty cliff: on the paper's task (20 seeds)
-  the median is 3.856 s with ``time_scaling=False, time_range=(0.5, 2.0)`` against 3.579 s.
-- Shape genes (``shape_range``): the duration is very sensitive to the interior ratios (a
-  change of 0.001 in one ratio costs ~1 % of duration, because the jerk of segment i is the
-  third difference Q[i+3] - 3 Q[i+2] + 3 Q[i+1] - Q[i] of the ratio control points, which is
-  about 0.1). The genes are therefore those third differences (the jerk levels in u) of
-  segments 1, 2, 4 and 5, decoded onto [-shape_range, shape_range]; those of segments 0, 3
-  and 6 follow from the clamped ends (a linear bijection with the 4 interior ratios, so the
-  same family). Default range 0.2: a rest-to-rest S-curve spread over 7 segments has third
-  differences about 32 / 7^3 = 0.09.
-- ``coding`` (default "gray"): Gray-coded binary genes (see :mod:`methods.ga`).
-
-Decoding ranges of the time genes, from the problem's scale: the method computes the slowest
-joint's rest-to-rest jerk-limited minimum duration D* in closed form
-(:func:`minimum_durations`, the per-joint bound) and the nominal segment time h = D* / 7;
-time genes decode onto ``time_range`` x h. Defaults:
-
-- ``bspline-ga``: [0.95, 1.05]. With time scaling these genes only shape the time law (the
-  scale is decoded), and a near-uniform law is close to the best: on the paper's task equal
-  increments lose 0.2 % against the family optimum (3.5702 s vs 3.5644 s; the optimum is
-  3.5644 s with the 1e-3 margin both methods use and 3.5631 s at the exact limits, see
-  :mod:`methods.bspline_nlp`). Measured on the
-  paper's task and five other tasks (random ones and a velocity-limited long move), this
-  band beats wider ones: 20 seeds on the paper's task give a median of 3.579 s with
-  [0.95, 1.05], 3.600 s with [0.9, 1.11] and 3.624 s with [0.8, 1.25]; the GA's imprecision
-  over 9 coupled time genes costs more than a wider band can gain, even on tasks whose optimum
-  has increments outside the band.
-- ``bspline-uniform``, ``bspline-random``, ``bspline-ga-paper``: [0.5, 2.0]. With a fixed path
-  the best time law is far from uniform (uniform ratios on the paper's task: increments from
-  0.78 h to 1.27 h), and ``bspline-ga-paper`` (no scaling) must also find the scale: the
-  paper's own Table 3 has segment times from 0.78 h to 1.57 h.
+Usage: ``BSplineGAPlanner(population=100, generations=100).plan(problem, seed=0)``. Every
+option is a field of :class:`BSplineGAOptions`. How exact the fitness is, where the defaults
+depart from the paper and the measurements behind them: ``docs/methods.md#bspline-ga``.
 """
 
 from __future__ import annotations
@@ -106,7 +41,7 @@ CONTROL_POINTS = SEGMENTS + 3
 INTERIOR = CONTROL_POINTS - 6
 #: segments whose third differences are shape genes; the others follow from the clamped ends
 SHAPE_SEGMENTS = (1, 2, 4, 5)
-#: u samples per segment of the winner's dense re-measurement (module doc)
+#: u samples per segment of the winner's dense re-measurement (docs/methods.md)
 DENSE_SAMPLES = 256
 
 
@@ -159,7 +94,7 @@ def third_difference_map() -> tuple[np.ndarray, np.ndarray]:
 
 
 class ThirdDifferenceShape:
-    """Searched interior ratios, encoded by their third differences (module doc).
+    """Searched interior ratios, encoded by their third differences (docs/methods.md).
 
     Parameters
     ----------
@@ -314,8 +249,8 @@ class BSplineSearchOptions:
     K, K_t, K_V, K_A, K_J : coefficients of eqs. (15)-(16)
     samples : u samples per segment (both ends included) of the method's own limit check
     margin : relative safety margin of that check (critical values = limits x (1 - margin))
-    time_scaling : scale every individual's time law onto the limits (module doc)
-    time_range : (low, high) decoding range of the time genes, in units of D*/7 (module doc)
+    time_scaling : scale every individual's time law onto the limits (docs/methods.md)
+    time_range : (low, high) decoding range of the time genes, in units of D*/7 (docs/methods.md)
     """
 
     population: int = 100
@@ -504,7 +439,7 @@ class PenaltyFitness:
         return [m / factor[:, None] ** k for k, m in enumerate(maxima, start=1)]
 
     def dense_check(self, T: np.ndarray, R: np.ndarray):
-        """The winner re-measured at :data:`DENSE_SAMPLES` (module doc), rescaled if time scaling is on.
+        """The winner re-measured at :data:`DENSE_SAMPLES` (docs/methods.md), rescaled if time scaling is on.
 
         Parameters
         ----------

@@ -1,46 +1,20 @@
 """bspline-nlp: the optimum of the GA's own parametrisation, by CasADi + IPOPT.
 
 The decision variables are exactly those of ``bspline-ga`` (:mod:`methods.bspline_ga`): a
-clamped (rest-to-rest) uniform cubic B-spline with ``segments`` segments, ``n = segments + 3``
-control points, of which the ``n - 6`` interior joint control points are free, each given by
-its ratio of the way from start to goal (one ratio per control point shared by every joint, or
-one per joint with ``per_joint``), and the ``n - 1`` positive increments of the time control
-points. Writing the ratios as a B-spline ``rho(u)`` clamped from 0 to 1, joint j follows
-``q_j(u) = q_start_j + rho_j(u) (q_goal_j - q_start_j)``.
+clamped (rest-to-rest) uniform cubic B-spline with ``segments`` segments whose interior control
+points are ratios of the way from start to goal (shared by every joint, or per joint with
+``per_joint``), and the positive increments of its time control points. The NLP minimises the
+duration subject to the velocity, acceleration and jerk limits (times ``1 - margin``) at
+``samples`` u per segment, both sides of every knot included.
 
-The NLP minimises the duration subject to, on every joint and at ``samples`` equally spaced u
-per segment (both ends included, so both sides of every knot, where the jerk jumps):
-``|V| <= (1 - margin) velocity``, likewise acceleration and jerk (eqs. (12)-(14), written in
-the normalised form ``V / limit`` so that every constraint is of order one); increments
-``>= MIN_INCREMENT_S`` (strictly increasing t(u)); and the free joint control points inside
-the joint range (sufficient for the whole path by the convex-hull property). ``samples`` and
-``margin`` default to the GA's own check (16, 1e-3), so both methods solve the same problem:
-the margin is meant to cover what sampling can miss between samples. It does not always:
-16 samples underestimate the true maxima by up to 2.6e-3 (jerk) and 1.0e-3 (acceleration),
-relative, on random clamped splines (:mod:`methods.bspline_ga` re-measures its winner densely
-for that reason); the NLP's solutions are not re-measured, so the judge's ratios are the check.
+It solves in two phases from a uniform guess (a common time step, then every increment free,
+started from a tilted phase-1 optimum), or from the GA's solution of the same seed with
+``init="ga"``. The CasADi problem is built once per shape (dof, segments, samples, per_joint)
+and cached; the problem data are its parameters.
 
-Solution strategy (``init="uniform"``, deterministic):
-
-1. *common time step*: every increment equal to one variable h (t(u) linear), from uniform
-   ratios and the h that meets the sampled limits; a small, well-conditioned NLP;
-2. *free time*: every increment free, warm-started (IPOPT's warm-start options, small barrier)
-   from the phase-1 optimum with its time law tilted by :data:`TILT` (the problem is symmetric
-   under reversing the motion, so the phase-1 optimum, which is symmetric, is a stationary
-   point of the full problem that is often a saddle: the tilt lets IPOPT leave it).
-
-Solving the full problem directly from the uniform guess did as well on 7 segments but was slow
-and unreliable with 20 (hundreds of iterations, some runs failing at max_iter); the two phases
-took 20-40 iterations with 7 segments and 30-75 with 20 on the paper's task and 30 random ones.
-With ``init="ga"`` phase 2 starts from the GA's solution for the same seed instead. The problem
-is not convex and IPOPT finds a local optimum: on the paper's task the family optimum is
-3.5644 s with the default 1e-3 margin (most starts end there) and 3.5631 s at the exact limits
-(``margin=0`` reaches 3.56308 s), but some GA solutions lie in another basin (seed 1 of the
-full GA polishes to 3.5702 s), which is what ``init="ga"`` is there to show.
-
-The CasADi problem is built once per shape (dof, segments, samples, per_joint) and IPOPT
-settings, and cached in this module: the problem data (q_start, q_goal and the three limit
-vectors) are the NLP parameters ``p``, so every Problem of that shape reuses the solvers.
+Usage: ``BsplineNlpPlanner(segments=10).plan(problem)``; every option is a field of
+:class:`BsplineNlpOptions`. The formulation, the strategy and the measurements behind it:
+``docs/methods.md#bspline-nlp``.
 """
 
 from __future__ import annotations
@@ -91,7 +65,7 @@ class BsplineNlpOptions:
         per control point (the straight joint line)
     samples : u values per segment where the limits are imposed, both ends included; at least 2
     margin : the limits are imposed as (1 - margin) x limit at the samples; 0 <= margin < 1
-    init : "uniform" (deterministic, the two phases of the module doc) or "ga" (start from the
+    init : "uniform" (deterministic, the two phases of docs/methods.md) or "ga" (start from the
         ``bspline-ga`` solution for the same seed, with the same samples and margin; 7 segments)
     ga_population, ga_generations : the GA's budget for ``init="ga"``
     tolerance : IPOPT's ``tol``
@@ -134,7 +108,7 @@ class _NlpShape:
 
 @dataclass(frozen=True)
 class _Solvers:
-    """The two IPOPT solvers of one shape (module doc) and the time it took to build them."""
+    """The two IPOPT solvers of one shape (docs/methods.md) and the time it took to build them."""
 
     common_time: casadi.Function
     free_time: casadi.Function

@@ -2,34 +2,17 @@
 
 TOPP-RA (Pham & Pham 2018, the ``toppra`` package) finds the fastest timing ``s(t)`` of a given
 geometric path ``q(s)`` under joint velocity and acceleration limits. It has no jerk limit, so
-this planner ignores the problem's jerk limit; its result is the velocity/acceleration-only
-optimum on that path, a bound of a different kind than the jerk-limited methods, and the judge
-rejects it for jerk (the path acceleration jumps at every grid point).
+this planner ignores the problem's jerk limit and the judge rejects it for jerk; its result is
+the velocity/acceleration-only reference on that path.
 
-The timing is TOPP-RA's constant-acceleration parametrisation (toppra's
-``ParametrizeConstAccel``): between consecutive grid points the path acceleration ``s''`` is
-constant. On the straight joint line (``q'' = 0``) the joint acceleration is then piecewise
-constant and the velocity and acceleration limits hold exactly between grid points, not only at
-them; on a curved path they are enforced at the grid points (toppra's interpolation scheme).
-:class:`TimedPath` evaluates that parametrisation analytically from TOPP-RA's path velocities
-at the grid points (vectorised, and with the jerk, which toppra's class does not give; the
-tests check it against ``ParametrizeConstAccel``).
+The timing is TOPP-RA's constant-acceleration parametrisation (``ParametrizeConstAccel``),
+evaluated analytically by :class:`TimedPath` (with the jerk, which toppra's class does not
+give). Paths (option ``path``): ``"line"`` (the straight joint line), ``"bspline-uniform"``
+(the geometry of ``bspline-uniform``, which is that same line) or a list of waypoints (the
+not-a-knot cubic spline through them, parametrised by joint-space chord length).
 
-Paths (option ``path``), all as a :class:`~methods.trajectory.PiecewisePolynomial` in the path
-parameter ``s``:
-
-- ``"line"``: the straight joint line ``q(s) = q_start + s (q_goal - q_start)``, s in [0, 1];
-- ``"bspline-uniform"``: the geometric path of ``bspline-uniform``, the clamped 7-segment
-  cubic B-spline of :mod:`methods.bspline` with its 4 free control points at the ratios 1/5 ..
-  4/5 of the way from start to goal, sampled (:data:`_BSPLINE_SAMPLES` per segment) and taken
-  as waypoints (below). Only the geometry counts, not the B-spline's own parameter u: its
-  clamped ends have dq/du = 0, where TOPP-RA's constant-s'' intervals would overshoot the
-  acceleration limit between grid points. Every control point lies on the straight line and
-  the ratios increase, so this path *is* the straight line (the chord-length spline through
-  collinear points is exactly linear): TOPP-RA gives the line's timing, which is the finding;
-- a list of waypoints (rad, the first ``q_start``, the last ``q_goal``): the not-a-knot cubic
-  spline through them, s = cumulative joint-space chord length, rad (a regular
-  parametrisation: q'(s) has unit length at the waypoints).
+Usage: ``ToppraPlanner(path="line").plan(problem)``. Why the parametrisation and the paths are
+what they are: ``docs/methods.md#toppra``.
 """
 
 from __future__ import annotations

@@ -18,9 +18,8 @@ import pytest
 
 import methods
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))  # --import-mode=importlib: the helpers beside us
-from harness_helpers import PAPER_SUITE, with_methods  # noqa: E402
-from sweep_helpers import trajbench  # noqa: E402
+from harness_helpers import PAPER_SUITE, with_methods
+from sweep_helpers import trajbench
 
 Q_START = "q_start = [0.5236, 0.0, 2.0944, 1.0472, 1.5708, 1.0472]"
 Q_GOAL = "q_goal = [0.0, 1.5708, 0.0, -1.5708, 0.0, 0.0]"

@@ -12,14 +12,12 @@ import numpy as np
 import pytest
 
 from bench.cli import main
-from bench.lock import FolderLock
-from bench.store import FIELDS
-from bench.trajectory_file import read_npz
+from bench.sweep.lock import FolderLock
+from bench.sweep.store import FIELDS
+from bench.sweep.trajectory_file import read_npz
 
-HERE = Path(__file__).resolve().parent
-sys.path.insert(0, str(HERE))  # --import-mode=importlib: the helpers beside us
-from harness_helpers import PAPER_SUITE, with_methods  # noqa: E402
-from sweep_helpers import stored, trajbench  # noqa: E402
+from harness_helpers import PAPER_SUITE, with_methods
+from sweep_helpers import stored, trajbench
 
 PAPER_BOUND_S = 3.4853
 
@@ -136,7 +134,7 @@ def test_help_everywhere(command, capsys):
 
 
 def test_report_re_exports_from_the_store_and_renders(swept, capsys):
-    pytest.importorskip("bench.report")
+    pytest.importorskip("bench.report.document")
     _, out, _ = swept
     (out / "results.jsonl").unlink()
     assert main(["report", str(out)]) == 0
@@ -162,7 +160,7 @@ def test_perf_scaling_times_the_sweep_per_worker_count(tmp_path, capsys):
 
 
 def test_check_exits_1_on_a_regression(swept, tmp_path, capsys):
-    pytest.importorskip("bench.check")
+    pytest.importorskip("bench.perf.check")
     _, out, _ = swept
     assert main(["check", str(out), str(out)]) == 0
     faster = [json.loads(line) for line in (out / "results.jsonl").read_text().splitlines()]
@@ -175,7 +173,7 @@ def test_check_exits_1_on_a_regression(swept, tmp_path, capsys):
 
 
 def test_export_writes_a_csv(swept, tmp_path, capsys):
-    pytest.importorskip("bench.export")
+    pytest.importorskip("bench.report.controller_csv")
     _, out, _ = swept
     dest = tmp_path / "ruckig.csv"
     assert main(["export", str(out), "table4__ruckig__s0", "--csv", "--rate", "100", "--out", str(dest)]) == 0

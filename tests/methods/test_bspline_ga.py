@@ -7,7 +7,7 @@ import pytest
 
 import bench
 from bench.judge import judge
-from bench.lower_bound import per_joint_minimum_durations
+from bench.judge import per_joint_minimum_durations
 from methods import REGISTRY, Problem, bspline
 from methods import bspline_ga as bg
 

@@ -4,7 +4,8 @@ from __future__ import annotations
 
 import pytest
 
-from bench import judge, lower_bound
+from bench import judge
+from bench import lower_bound
 from methods import REGISTRY, PlanStatus
 from methods.bspline_ga import BSplineGAPlanner
 from methods.bspline_nlp import BsplineNlpPlanner

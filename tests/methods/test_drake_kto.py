@@ -5,7 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from bench import judge, lower_bound
+from bench import judge
+from bench import lower_bound
 from methods import REGISTRY, PlanStatus
 from methods.drake_kto import DrakeBsplineTrajectory, DrakeKtoPlanner, straight_line_guess
 

@@ -1,0 +1,97 @@
+"""The verdict: what the judge finds on one trajectory, and ``judge`` itself."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from bench.judge.kinematic import BOUNDARY_NAMES, RATIO_NAMES, check_boundary, check_samples
+from bench.judge.sampling import (CHUNK_SAMPLES, Unusable, evaluate_checked, read_breakpoints, read_duration,
+                                  sample_times)
+from methods.problem import Problem
+from methods.trajectory import Trajectory
+
+#: every constraint name that can appear in ``Verdict.violated``, in report order
+CONSTRAINTS = ("evaluation", "boundary", "position", "velocity", "acceleration", "jerk", "consistency")
+
+
+@dataclass(frozen=True)
+class Verdict:
+    """The judge's findings on one trajectory.
+
+    Attributes
+    ----------
+    feasible : bool, every constraint holds
+    duration_s : float, the trajectory's duration, s (None if it is not a finite number)
+    max_ratio : dict with keys velocity, acceleration, jerk: max over joints and time of
+        ``|x| / limit`` in the judge's view (the larger of the method's analytic derivative and
+        the finite difference of the next-lower one); None where the trajectory could not be
+        evaluated
+    boundary_error : dict with keys ``position`` (rad: max over joints and both ends of
+        ``|q(0) - q_start|`` and ``|q(T) - q_goal|``), ``velocity`` and ``acceleration``
+        (dimensionless: max over joints and both ends of ``|qd| / velocity limit`` and
+        ``|qdd| / acceleration limit``); None values where the trajectory could not be evaluated
+    reasons : list of str, what failed, in words, with the joint (1-based) and the time
+    violated : tuple of the violated constraint names, from :data:`CONSTRAINTS`, in that order
+    """
+
+    feasible: bool
+    duration_s: float | None
+    max_ratio: dict
+    boundary_error: dict
+    reasons: list
+    violated: tuple
+
+    def to_dict(self) -> dict:
+        """JSON-serialisable fields for the results store."""
+        return {
+            "feasible": self.feasible,
+            "duration_s": self.duration_s,
+            "max_ratio": dict(self.max_ratio),
+            "boundary_error": dict(self.boundary_error),
+            "reasons": list(self.reasons),
+            "violated": list(self.violated),
+        }
+
+
+def judge(problem: Problem, trajectory: Trajectory) -> Verdict:
+    """Judge ``trajectory`` as a solution of ``problem``.
+
+    Parameters
+    ----------
+    problem : Problem, whose limits and joint range apply
+    trajectory : Trajectory (anything with ``duration``, ``breakpoints`` and ``evaluate``)
+
+    Returns
+    -------
+    Verdict; never raises for a bad trajectory (the verdict is infeasible with the reason).
+    """
+    duration = None
+    try:
+        duration = read_duration(trajectory)
+        times = sample_times(duration, read_breakpoints(trajectory))
+        ends = evaluate_checked(trajectory, np.array([0.0, duration]), problem.dof)
+        boundary_error, findings = check_boundary(problem, ends)
+        worst = {name: np.zeros(problem.dof) for name in RATIO_NAMES}
+        for start in range(0, max(len(times) - 1, 1), CHUNK_SAMPLES):
+            t = times[start:start + CHUNK_SAMPLES + 1]
+            ratios, chunk_findings = check_samples(problem, t, evaluate_checked(trajectory, t, problem.dof))
+            for name in RATIO_NAMES:
+                worst[name] = np.maximum(worst[name], ratios[name])
+            for key, (severity, text) in chunk_findings.items():
+                if key not in findings or severity > findings[key][0]:
+                    findings[key] = (severity, text)
+    except Unusable as error:
+        return Verdict(False, duration, dict.fromkeys(RATIO_NAMES), dict.fromkeys(BOUNDARY_NAMES),
+                       [f"evaluation: {error}"], ("evaluation",))
+    ordered = sorted(findings, key=lambda key: (CONSTRAINTS.index(key[0]), key[1:]))
+    violated = tuple(name for name in CONSTRAINTS if any(key[0] == name for key in findings))
+    return Verdict(
+        feasible=not findings,
+        duration_s=duration,
+        max_ratio={name: float(np.max(worst[name])) for name in RATIO_NAMES},
+        boundary_error=boundary_error,
+        reasons=[findings[key][1] for key in ordered],
+        violated=violated,
+    )

@@ -1,0 +1,140 @@
+"""A stored trajectory as a CSV a robot controller can stream: time, joint positions, velocities.
+
+The CSV is sampled on a uniform grid at ``rate_hz`` from ``t = 0`` until the first grid time at
+or after the end of the motion; samples past the end hold the goal at rest, so every step is
+the same and the last row is the goal with zero velocity. Values between the stored samples
+(the npz holds one every <= 1 ms) are cubic Hermite interpolations of the stored position and
+velocity (velocity: of the stored velocity and acceleration), accurate to O(step^4).
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+
+import robots
+from bench.errors import InputError
+from bench.sweep.results_file import ResultSet
+from bench.sweep.trajectory_file import read_npz
+
+#: highest export rate: the stored trajectories are sampled at 1 kHz or finer
+MAX_RATE_HZ = 1000.0
+
+
+def write_csv(out_dir: Path, run_id: str, rate_hz: float, controller: bool = False,
+              dest: Path | None = None) -> Path:
+    """Write the trajectory of run ``run_id`` as CSV.
+
+    Columns: ``t_s``, ``q1_rad`` .. ``q<dof>_rad``, ``qd1_rad_per_s`` .. ``qd<dof>_rad_per_s``.
+
+    Parameters
+    ----------
+    out_dir : a results folder with ``trajectories/``
+    run_id : the run (see its ``results.jsonl``)
+    rate_hz : sampling rate, 0 < rate_hz <= 1000
+    controller : map the joints to the vendor controller's convention (``Robot.to_controller``,
+        the robot named in ``metadata.json``) instead of the DH convention used inside
+    dest : the CSV to write; default beside the npz: ``<run_id>[_controller]_<rate>hz.csv``
+
+    Returns
+    -------
+    the path written
+
+    Raises
+    ------
+    InputError
+        for an unknown run, a run without a stored trajectory, a rate out of range, or
+        ``controller`` without a robot in ``metadata.json``.
+    """
+    if not isinstance(rate_hz, (int, float)) or not 0 < rate_hz <= MAX_RATE_HZ:
+        raise InputError(f"--rate: expected a rate in (0, {MAX_RATE_HZ:g}] Hz (the stored trajectory is "
+                         f"sampled at 1 kHz), got {rate_hz!r}")
+    results = ResultSet(Path(out_dir))
+    row = next((r for r in results.rows if r["run_id"] == run_id), None)
+    if row is None:
+        known = ", ".join(r["run_id"] for r in results.rows[:3])
+        raise InputError(f"{results.folder}: no run {run_id!r} (run ids look like: {known}, ...)")
+    npz = results.trajectory_file(row)
+    if npz is None:
+        raise InputError(f"run {run_id!r} has no stored trajectory (status {row['status']})")
+    t, q, qd = resample(read_npz(npz), rate_hz)
+    if controller:
+        robot_name = (results.metadata or {}).get("robot")
+        if not robot_name:
+            raise InputError(f"{results.folder}: --controller needs the robot's name from metadata.json")
+        q, qd = controller_convention(robots.load(robot_name), q, qd)
+    if dest is None:
+        suffix = "_controller" if controller else ""
+        dest = npz.with_name(f"{run_id}{suffix}_{rate_hz:g}hz.csv")
+    dest = Path(dest)
+    dof = q.shape[1]
+    header = ",".join(["t_s", *(f"q{j}_rad" for j in range(1, dof + 1)),
+                       *(f"qd{j}_rad_per_s" for j in range(1, dof + 1))])
+    try:
+        dest.parent.mkdir(parents=True, exist_ok=True)
+        np.savetxt(dest, np.column_stack([t, q, qd]), delimiter=",", header=header, comments="",
+                   fmt=["%.6f"] + ["%.9f"] * (2 * dof))
+    except OSError as error:
+        raise InputError(f"{dest}: cannot write the CSV: {error.strerror or error}") from None
+    return dest
+
+
+def resample(arrays: dict[str, np.ndarray], rate_hz: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Positions and velocities on a uniform grid at ``rate_hz``.
+
+    Parameters
+    ----------
+    arrays : a trajectory file's arrays (``t`` (M,) s; ``q``, ``qd``, ``qdd`` (M, dof))
+    rate_hz : Hz
+
+    Returns
+    -------
+    t : (K,) s, ``k / rate_hz`` for k = 0 .. ceil(duration * rate_hz)
+    q : (K, dof) rad, the goal after the end of the motion
+    qd : (K, dof) rad/s, zero after the end of the motion
+    """
+    stored = arrays["t"]
+    duration = float(stored[-1])
+    count = math.ceil(duration * rate_hz - 1e-9) + 1
+    t = np.arange(count) / rate_hz
+    inside = np.minimum(t, duration)
+    q = hermite(stored, arrays["q"], arrays["qd"], inside)
+    qd = hermite(stored, arrays["qd"], arrays["qdd"], inside)
+    qd[t > duration] = 0.0
+    return t, q, qd
+
+
+def hermite(t: np.ndarray, y: np.ndarray, dy: np.ndarray, x: np.ndarray) -> np.ndarray:
+    """Cubic Hermite interpolation of samples ``y`` with slopes ``dy``.
+
+    Parameters
+    ----------
+    t : (M,) increasing sample times, M >= 2
+    y, dy : (M, dof) values and their time derivatives at ``t``
+    x : (K,) times inside ``[t[0], t[-1]]``; for a zero-length ``t`` (all 0), the first sample
+
+    Returns
+    -------
+    (K, dof)
+    """
+    i = np.clip(np.searchsorted(t, x, side="right") - 1, 0, len(t) - 2)
+    h = (t[i + 1] - t[i])[:, None]
+    s = np.divide((x - t[i])[:, None], h, out=np.zeros_like(h), where=h > 0)  # h = 0: a motionless file
+    s2, s3 = s * s, s * s * s
+    return ((2 * s3 - 3 * s2 + 1) * y[i] + (s3 - 2 * s2 + s) * h * dy[i]
+            + (3 * s2 - 2 * s3) * y[i + 1] + (s3 - s2) * h * dy[i + 1])
+
+
+def controller_convention(robot, q: np.ndarray, qd: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Positions and velocities in the vendor controller's joint convention.
+
+    ``Robot.to_controller`` maps positions (an affine map in general); velocities map by its
+    linear part, ``to_controller(qd) - to_controller(0)``.
+
+    Parameters
+    ----------
+    q : (K, dof) rad; qd : (K, dof) rad/s
+    """
+    return robot.to_controller(q), robot.to_controller(qd) - robot.to_controller(np.zeros(q.shape[1]))

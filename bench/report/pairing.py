@@ -1,0 +1,74 @@
+"""Which method configurations of a results folder compare with which: the GA against the NLP
+over the same B-spline parametrization, and the NLP's segment-count family."""
+
+from __future__ import annotations
+
+import dataclasses
+
+from bench.sweep.results_file import ResultSet
+from methods import bspline_ga
+from methods.bspline_nlp import INNER_GA_OPTIONS, BsplineNlpOptions
+
+#: the options classes (with the defaults) of the methods that are paired
+_OPTIONS = {"bspline-ga": bspline_ga.BSplineGAOptions, "bspline-nlp": BsplineNlpOptions}
+
+
+def option(results: ResultSet, label: str, key: str):
+    """Option ``key`` of the config ``label``: the suite's value, else the method's default
+    (None when neither knows it). The GA's segment count is fixed by its module."""
+    name = results.method_name(label)
+    options = results.options(label)
+    if key in options:
+        return options[key]
+    if name == "bspline-ga" and key == "segments":
+        return bspline_ga.SEGMENTS
+    defaults = _OPTIONS.get(name)
+    fields = {f.name: f.default for f in dataclasses.fields(defaults)} if defaults else {}
+    return fields.get(key)
+
+
+def nlp_labels(results: ResultSet, init: str) -> list[str]:
+    """The bspline-nlp config labels started with ``init`` ("uniform" or "ga"), in suite order."""
+    return [label for label in results.methods
+            if results.method_name(label) == "bspline-nlp" and option(results, label, "init") == init]
+
+
+def nlp_partner(results: ResultSet, ga: str, init: str) -> str | None:
+    """The first bspline-nlp label over the same parametrization as the GA config ``ga``
+    (segments, per_joint) started with ``init``; for ``init="ga"``, one whose inner GA is ``ga``
+    itself (:func:`is_inner_ga`), so that it polishes that very GA's solution per seed."""
+    for label in nlp_labels(results, init):
+        same_family = all(option(results, label, key) == option(results, ga, key) for key in ("segments", "per_joint"))
+        if same_family and (init != "ga" or is_inner_ga(results, ga, label)):
+            return label
+    return None
+
+
+def is_inner_ga(results: ResultSet, ga: str, nlp: str) -> bool:
+    """Whether the GA config ``ga`` runs exactly the GA that the ``init="ga"`` NLP config ``nlp``
+    starts from: the options the NLP hands over equal, every other GA option at its default."""
+    for field in dataclasses.fields(bspline_ga.BSplineGAOptions):
+        handed = INNER_GA_OPTIONS.get(field.name)
+        inner = option(results, nlp, handed) if handed else field.default
+        if _comparable(option(results, ga, field.name)) != _comparable(inner):
+            return False
+    return True
+
+
+def _comparable(value):
+    """``value`` with lists as tuples (a suite's ``[0.5, 2.0]`` equals a default ``(0.5, 2.0)``)."""
+    return tuple(value) if isinstance(value, list) else value
+
+
+def per_seed_excess(ga_runs: list[dict], nlp_runs: list[dict]) -> list[tuple[str, float]]:
+    """(``"task s<seed>"``, duration(ga) / duration(nlp) - 1) for every feasible GA run with a
+    feasible NLP partner on its task: the NLP run of the same seed when the NLP is seeded
+    (``init="ga"``), else its one run (seed 0). Sorted by task and seed."""
+    seeded = any(row["stochastic"] for row in nlp_runs)
+    partners = {(row["task"], row["seed"]): row for row in nlp_runs if row["feasible"]}
+    pairs = []
+    for row in sorted(ga_runs, key=lambda r: (r["task"], r["seed"])):
+        partner = partners.get((row["task"], row["seed"] if seeded else 0))
+        if row["feasible"] and partner is not None:
+            pairs.append((f"{row['task']} s{row['seed']}", row["duration_s"] / partner["duration_s"] - 1))
+    return pairs

@@ -1,0 +1,80 @@
+"""The perf benchmark: a deterministic calibration, JSON-safe figures, failures counted, bad input.
+No timed assertions: only the structure and the consistency of the figures."""
+
+from __future__ import annotations
+
+import json
+import tomllib
+
+import pytest
+
+import methods
+from bench.perf.calibration import calibration_times, workload
+from bench.perf.check import compare
+from bench.errors import InputError
+from bench.perf.planning_time import PERF_KIND, format_perf, measure, paper_problem, run_perf
+from bench.sweep.suite import SUITES_DIR
+from methods.bspline_nlp import BsplineNlpPlanner
+
+
+@pytest.fixture
+def paper_suite_loads():
+    """perf reads the paper's task from the bundled paper suite, which loads only when every method
+    it names is registered (as tests/bench/test_suite.py requires): a hard failure otherwise."""
+    declared = {m["name"] for m in tomllib.loads((SUITES_DIR / "paper.toml").read_text())["methods"]}
+    unregistered = sorted(declared - set(methods.REGISTRY))
+    assert not unregistered, f"bench/suites/paper.toml names unregistered methods: {', '.join(unregistered)}"
+
+
+def test_calibration_workload_is_deterministic():
+    assert workload() == workload()
+    times = calibration_times(2)
+    assert len(times) == 2 and all(t > 0 for t in times)
+
+
+def test_perf_runs_on_the_papers_task_and_is_json_safe(tmp_path, paper_suite_loads):
+    problem = paper_problem()
+    assert problem.q_goal.tolist() == [0.0, 1.5708, 0.0, -1.5708, 0.0, 0.0]
+    result = run_perf(methods=["ruckig"], repeats=3, warmup=1)
+    assert result["kind"] == PERF_KIND and result["repeats"] == 3 and result["calibration_s"] > 0
+    ruckig = result["methods"]["ruckig"]
+    assert ruckig["runs"] == 3 and ruckig["failed"] == 0 and ruckig["error"] is None
+    times = ruckig["planning_time_s"]
+    assert times["min"] <= times["median"] <= times["max"]
+    assert ruckig["ratio_to_calibration"] == pytest.approx(times["median"] / result["calibration_s"])
+    assert "calculation_time_s" in ruckig["stats_time_s"]  # Ruckig's own clock, from its stats
+    assert ruckig["first_call"]["planning_time_s"] > 0
+    claimed = ruckig["method_planning_time_s"]
+    assert claimed["min"] <= claimed["median"] <= claimed["max"]
+    path = tmp_path / "perf.json"
+    path.write_text(json.dumps(result))
+    assert compare(path, path).ok  # the gate reads what perf writes
+    table = format_perf(result)
+    assert "| ruckig |" in table and "calibration workload" in table
+
+
+def test_a_failing_planner_is_counted(paper_suite_loads):
+    entry = measure(BsplineNlpPlanner(max_iter=1), paper_problem(), repeats=2, warmup=0)  # IPOPT stops
+    assert entry["failed"] == 2 and entry["runs"] == 2
+    assert entry["planning_time_s"]["median"] >= 0  # a FAILED plan still reports its time
+
+
+def test_bad_input():
+    with pytest.raises(InputError, match="unknown method"):
+        run_perf(methods=["warp-drive"], repeats=1)
+    with pytest.raises(InputError, match="repeats"):
+        run_perf(methods=["ruckig"], repeats=0)
+    with pytest.raises(InputError, match="warmup"):
+        run_perf(methods=["ruckig"], repeats=1, warmup=-1)
+
+
+def test_perf_reports_the_harness_wall_time_not_the_method_s_claim(paper_suite_loads):
+    import sys
+    from pathlib import Path
+    from harness_helpers import UnderstatingPlanner
+
+    entry = measure(UnderstatingPlanner(), paper_problem(), repeats=1, warmup=0)
+    assert entry["planning_time_s"]["min"] >= UnderstatingPlanner.SLEEP_S
+    assert entry["first_call"]["planning_time_s"] >= UnderstatingPlanner.SLEEP_S
+    assert entry["method_planning_time_s"] == {"median": 1e-9, "min": 1e-9, "max": 1e-9}
+    assert entry["first_call"]["method_planning_time_s"] == 1e-9

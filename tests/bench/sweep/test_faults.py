@@ -1,0 +1,147 @@
+"""Faults do not lose work: SIGKILL mid-sweep then --resume, Ctrl-C to the whole process
+group, methods that raise / fail / hang / crash / return a trajectory the judge cannot
+evaluate, and two runners on one folder. The runner runs in a real subprocess wherever a
+signal is involved."""
+
+from __future__ import annotations
+
+import json
+import sqlite3
+import sys
+from pathlib import Path
+
+import pytest
+
+from bench.sweep.jobs import STATUSES
+from bench.report.document import render
+from bench.sweep.runner import run_sweep
+from bench.sweep.store import STORE_FILE
+from bench.sweep.suite import parse_suite
+from bench.sweep.trajectory_file import read_npz
+
+from fault_planners import FAULT_REGISTRY
+from harness_helpers import PAPER_SUITE, with_methods
+from sweep_helpers import SHORT_TASK, group_is_gone, interrupt_group, stored, wait_for_rows, with_toys
+
+
+def _suite_file(folder: Path, *methods: str, extra: str = "") -> Path:
+    path = folder / "suite.toml"
+    path.write_text(with_methods(PAPER_SUITE + extra, *methods))
+    return path
+
+
+def _runs(out: Path) -> list[tuple]:
+    """(task, method, seed, run_id, sweep_id, finished_at) of every stored run."""
+    with sqlite3.connect(out / STORE_FILE) as db:
+        return list(db.execute("SELECT task, method, seed, run_id, sweep_id, finished_at FROM runs"))
+
+
+def test_sigkill_mid_sweep_then_resume_stores_every_run_exactly_once(tmp_path):
+    suite = _suite_file(tmp_path, 'name = "ruckig"', 'name = "poly5"', 'name = "toy-seeded"',
+                        'name = "toy-sleep"\nseconds = 0.4', extra=SHORT_TASK)
+    out = tmp_path / "out"
+    command = ("run", suite, "--out", out, "--workers", "2", "--seeds", "3", "--no-report")
+    expected = {(task, method, seed) for task in ("table4", "short")
+                for method, seeds in (("ruckig", 1), ("poly5", 1), ("toy-seeded", 3), ("toy-sleep", 1))
+                for seed in range(seeds)}
+    first = with_toys(*command, "--quiet")
+    wait_for_rows(out, 3, first)
+    first.kill()
+    first.communicate(timeout=30)
+    assert group_is_gone(first), "worker processes outlived the killed runner"
+    before = {run[3]: run for run in _runs(out)}
+    assert 3 <= len(before) < len(expected)  # killed mid-sweep
+    (out / "trajectories" / ".short__ruckig__s0.npz.12345.tmp").write_bytes(b"half a file")  # killed mid-write
+
+    second = with_toys(*command, "--resume")
+    _, stderr = second.communicate(timeout=120)
+    assert second.returncode == 0, stderr
+    assert f"{len(expected) - len(before)} runs of suite 't' ({len(before)} already stored)" in stderr
+    runs = _runs(out)
+    assert sorted((task, method, seed) for task, method, seed, *_ in runs) == sorted(expected)  # once each
+    after = {run[3]: run for run in runs}
+    assert {run_id: after[run_id] for run_id in before} == before  # not recomputed (same sweep, same time)
+    assert {run[4] for run_id, run in after.items() if run_id not in before} == {2}
+    rows = [json.loads(line) for line in (out / "results.jsonl").read_text().splitlines()]
+    assert sorted(row["run_id"] for row in rows) == sorted(after)
+    for row in rows:
+        assert row["status"] == ("failed" if row["method"] == "toy-sleep" else "ok"), row
+        if row["trajectory"]:
+            assert read_npz(out / row["trajectory"])["t"][-1] == row["duration_s"]
+    assert not list(out.glob("**/.*.tmp"))  # half-written files are cleaned up
+
+
+def test_ctrl_c_to_the_process_group_keeps_finished_runs_and_says_how_to_resume(tmp_path):
+    suite = _suite_file(tmp_path, 'name = "ruckig"', 'name = "toy-sleep"\nseconds = 60.0')
+    out = tmp_path / "out"
+    process = with_toys("run", suite, "--out", out, "--workers", "2", "--no-report")
+    wait_for_rows(out, 1, process)
+    interrupt_group(process)  # the runner and its workers, as Ctrl-C in a terminal
+    _, stderr = process.communicate(timeout=30)
+    assert process.returncode == 130, stderr
+    assert "Traceback" not in stderr and "KeyboardInterrupt" not in stderr, stderr
+    assert "interrupted; 1 of 2 runs done (1 ok)" in stderr and "with --resume to finish the sweep" in stderr
+    assert [json.loads(line)["run_id"] for line in (out / "results.jsonl").read_text().splitlines()] == [
+        "table4__ruckig__s0"]
+    assert group_is_gone(process)
+
+
+def test_misbehaving_methods_become_rows_and_the_sweep_goes_on(tmp_path):
+    suite = parse_suite(with_methods(PAPER_SUITE, 'name = "toy-raise"', 'name = "toy-fail"', 'name = "toy-nan"',
+                                     'name = "toy-backwards"', 'name = "toy-crash"', 'name = "toy-sleep"\nseconds = 30.0',
+                                     'name = "ruckig"'), "t.toml", FAULT_REGISTRY)
+    summary = run_sweep(suite, tmp_path, workers=2, time_limit_s=1.0, quiet=True, registry=FAULT_REGISTRY)
+    rows = {row["method"]: row for row in map(json.loads, (tmp_path / "results.jsonl").read_text().splitlines())}
+    assert dict(summary.counts) == {"failed": 3, "infeasible": 2, "timeout": 1, "ok": 1}
+    expected = {  # method: (status, violated, start of the message or of the first reason)
+        "toy-raise": ("failed", [], "RuntimeError: the toy planner's deliberate failure"),
+        "toy-fail": ("failed", [], "no solution found (toy)"),
+        "toy-nan": ("infeasible", ["evaluation"], "evaluation: trajectory.evaluate returned nan in q on joint 1"),
+        "toy-backwards": ("infeasible", ["evaluation"], "evaluation: the duration is -2 s, negative"),
+        "toy-crash": ("failed", [], "the worker process died while running it (exit code 3)"),
+        "toy-sleep": ("timeout", [], "no result within the time limit of 1 s; the worker was killed"),
+        "ruckig": ("ok", [], ""),
+    }
+    for method, (status, violated, text) in expected.items():
+        row = rows[method]
+        assert (row["status"], row["violated"], row["feasible"]) == (status, violated, status == "ok"), row
+        assert (row["reasons"] or [""])[0].startswith(text), row
+        assert (row["trajectory"] is None) == (status != "ok"), row
+    counts = _status_table(render(tmp_path).read_text())
+    for method, (status, _, _) in expected.items():  # the report counts each run under its status
+        assert {s: counts[method][s] for s in STATUSES} == {s: str(int(s == status)) for s in STATUSES}, method
+
+
+def _status_table(text: str) -> dict:
+    """method -> {column: cell} of the report's table that has a column per status."""
+    lines = text.splitlines()
+    start = next(i for i, line in enumerate(lines)
+                 if line.startswith("| method |") and all(f"| {s} |" in line for s in STATUSES))
+    header = [cell.strip() for cell in lines[start].strip("|").split("|")]
+    table = {}
+    for line in lines[start + 2:]:
+        if not line.startswith("|"):
+            break
+        cells = dict(zip(header, (cell.strip() for cell in line.strip("|").split("|"))))
+        table[cells["method"]] = cells
+    return table
+
+
+def test_a_second_runner_on_the_same_folder_refuses_and_the_first_finishes(tmp_path):
+    suite = _suite_file(tmp_path, 'name = "ruckig"', 'name = "toy-sleep"\nseconds = 5.0')
+    out = tmp_path / "out"
+    first = with_toys("run", suite, "--out", out, "--workers", "1", "--quiet", "--no-report")
+    wait_for_rows(out, 1, first)
+    others = [with_toys("run", suite, "--out", out, "--workers", "1", "--quiet", *flags)
+              for flags in ((), ("--resume",), ("--overwrite",))]
+    for other in others:
+        _, stderr = other.communicate(timeout=60)
+        assert other.returncode == 2, stderr
+        assert stderr.strip() == f"trajbench run: error: {out} is in use by another trajbench run; wait for it to " \
+                                 "finish or choose another --out"
+    assert first.poll() is None  # they were refused while it ran
+    _, stderr = first.communicate(timeout=60)
+    assert first.returncode == 0, stderr
+    assert sorted(stored(out)) == ["table4__ruckig__s0", "table4__toy-sleep__s0"]
+    with sqlite3.connect(out / STORE_FILE) as db:
+        assert db.execute("SELECT COUNT(*) FROM sweeps").fetchone()[0] == 1  # the refused ones wrote nothing
