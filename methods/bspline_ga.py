@@ -345,7 +345,10 @@ class BSplineGAPlanner:
         trajectory = bspline.ParametricBSplineTrajectory(T[0], problem.q_start + R[0] * problem.displacement)
         stats = {
             "history": {"best_fitness": result.history_fitness.tolist(),
-                        "best_duration_s": PenaltyFitness.durations(fitness.control_points(result.history_values)[0]).tolist()},
+                        "best_duration_s": PenaltyFitness.durations(fitness.control_points(result.history_values)[0]).tolist(),
+                        "best_feasible_duration_s": _best_feasible_durations(fitness, result.history_feasible_values),
+                        "evaluations": result.history_evaluations.tolist(),
+                        "elapsed_s": np.round(result.history_elapsed_s, 6).tolist()},
             "evaluations": result.evaluations,
             "genome": layout.describe(winner),
             "time_scale": float(PenaltyFitness.durations(T)[0]
@@ -358,6 +361,18 @@ class BSplineGAPlanner:
         message = ("" if feasible else "the returned individual exceeds the limits by the method's own dense check"
                    if found_feasible else "no individual met the limits by the method's own check; returning the fittest")
         return Plan(trajectory, time.perf_counter() - start, PlanStatus.OK, stats, message)
+
+
+def _best_feasible_durations(fitness, history: np.ndarray) -> list[float | None]:
+    """Durations, s, of the best-so-far individuals the GA's own check called feasible, one per
+    generation (``history``: (generations, genes), NaN rows before the first); None before it."""
+    found = ~np.isnan(history).any(axis=1)
+    durations = [None] * len(history)
+    if found.any():
+        values = PenaltyFitness.durations(fitness.control_points(history[found])[0])
+        for index, value in zip(np.flatnonzero(found), values):
+            durations[index] = float(value)
+    return durations
 
 
 class BSplineGAPaperPlanner(BSplineGAPlanner):

@@ -24,6 +24,7 @@ Reading of the paper where it is silent:
 from __future__ import annotations
 
 import functools
+import time
 from dataclasses import dataclass, field
 from typing import Callable
 
@@ -71,6 +72,10 @@ class GAResult:
     best_feasible_fitness : its fitness (-inf if none)
     history_fitness : (generations,) best fitness after each generation
     history_values : (generations, genes) the best individual after each generation
+    history_feasible_values : (generations, genes) the fittest individual the objective called
+        feasible up to each generation (best so far); NaN rows before the first one
+    history_evaluations : (generations,) objective evaluations up to each generation
+    history_elapsed_s : (generations,) s since the start of :func:`run`, at each generation's end
     evaluations : number of objective evaluations (individuals)
     """
 
@@ -80,6 +85,9 @@ class GAResult:
     best_feasible_fitness: float
     history_fitness: np.ndarray
     history_values: np.ndarray
+    history_feasible_values: np.ndarray
+    history_evaluations: np.ndarray
+    history_elapsed_s: np.ndarray
     evaluations: int = field(default=0)
 
 
@@ -160,6 +168,7 @@ def run(objective: Callable[[np.ndarray], tuple[np.ndarray, np.ndarray]], low, h
     -------
     GAResult
     """
+    start = time.perf_counter()
     low = np.asarray(low, dtype=float)
     high = np.asarray(high, dtype=float)
     size = settings.population
@@ -174,7 +183,7 @@ def run(objective: Callable[[np.ndarray], tuple[np.ndarray, np.ndarray]], low, h
     values, fitness, feasible = evaluate(genomes)
     evaluations = size
     best_feasible_values, best_feasible_fitness = None, -np.inf
-    history_fitness, history_values = [], []
+    history_fitness, history_values, history_feasible, history_evaluations, history_elapsed = [], [], [], [], []
     for generation in range(settings.generations):
         if generation:
             children = breed(genomes, adaptive_probability(settings.crossover, generation),
@@ -195,7 +204,12 @@ def run(objective: Callable[[np.ndarray], tuple[np.ndarray, np.ndarray]], low, h
         if feasible_fitness[candidate] > best_feasible_fitness:
             best_feasible_fitness = float(feasible_fitness[candidate])
             best_feasible_values = values[candidate].copy()
+        history_feasible.append(np.full(len(low), np.nan) if best_feasible_values is None else best_feasible_values)
+        history_evaluations.append(evaluations)
+        history_elapsed.append(time.perf_counter() - start)
     return GAResult(best_values=history_values[-1].copy(), best_fitness=float(history_fitness[-1]),
                     best_feasible_values=best_feasible_values, best_feasible_fitness=best_feasible_fitness,
                     history_fitness=np.array(history_fitness), history_values=np.array(history_values),
+                    history_feasible_values=np.array(history_feasible),
+                    history_evaluations=np.array(history_evaluations), history_elapsed_s=np.array(history_elapsed),
                     evaluations=evaluations)

@@ -66,6 +66,12 @@ def test_bspline_ga_plan_carries_history_and_genome(paper_problem):
     rescale = plan.stats["dense_check"]["time_rescale"]
     assert history["best_duration_s"][-1] * rescale == pytest.approx(plan.trajectory.duration)
     assert plan.stats["feasible_by_own_check"]
+    # the best-so-far record the report's convergence figure draws
+    assert history["evaluations"] == [16 * (g + 1) for g in range(8)]
+    best = [d for d in history["best_feasible_duration_s"] if d is not None]
+    assert best and all(later <= earlier for earlier, later in zip(best, best[1:]))
+    assert best[-1] * rescale == pytest.approx(plan.trajectory.duration)  # the winner is the best feasible one
+    assert len(history["elapsed_s"]) == 8 and history["elapsed_s"][-1] <= plan.planning_time_s
 
 
 def test_bspline_ga_is_seeded(paper_problem):

@@ -89,6 +89,22 @@ def test_best_feasible_is_tracked_separately():
     assert result.best_values[0] > 0
     assert result.best_feasible_values[0] < 0
     assert result.best_feasible_fitness == pytest.approx(result.best_feasible_values[0])
+    # the best-so-far record: never worse from one generation to the next, the last one the result
+    feasible = result.history_feasible_values[:, 0]
+    assert np.all(feasible < 0) and np.all(np.diff(feasible) >= 0)
+    assert feasible[-1] == result.best_feasible_values[0]
+
+
+def test_history_counts_evaluations_and_the_clock_per_generation():
+    def objective(values):  # nothing is feasible until a value above 0.9 turns up
+        return values[:, 0], values[:, 0] > 0.9
+    result = ga.run(objective, np.array([-1.0]), np.array([1.0]), ga.GASettings(population=6, generations=4),
+                    np.random.default_rng(0))
+    assert result.history_evaluations.tolist() == [6, 12, 18, 24]
+    assert np.all(np.diff(result.history_elapsed_s) > 0) and result.history_elapsed_s[0] > 0
+    found = ~np.isnan(result.history_feasible_values[:, 0])
+    assert np.all(result.history_feasible_values[found, 0] > 0.9)
+    assert not found.any() or np.all(found[np.argmax(found):])  # once found, kept
 
 
 @pytest.mark.parametrize("settings", [dict(population=1), dict(generations=0), dict(bits=0),
