@@ -12,6 +12,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from bench.report.confidence import median_interval, wilson_interval
 from bench.sweep.results_file import STATUSES
 
 
@@ -96,12 +97,17 @@ class MethodAggregate:
     counts : runs per status (ok / infeasible / failed / timeout)
     gap : Spread of the gap over every run, non-ok runs counted as +inf
     planning_time : Spread of the planning time, s, over the runs that report one
+    gap_interval, time_interval : 95 % intervals of those medians (tasks and seeds resampled), or None
+    success_interval : 95 % Wilson interval of the success rate
     """
 
     method: str
     counts: dict[str, int]
     gap: Spread
     planning_time: Spread | None
+    gap_interval: tuple[float, float] | None = None
+    time_interval: tuple[float, float] | None = None
+    success_interval: tuple[float, float] | None = None
 
     @property
     def n(self) -> int:
@@ -115,9 +121,18 @@ class MethodAggregate:
 
 def method_aggregate(method: str, rows: list[dict]) -> MethodAggregate:
     """The :class:`MethodAggregate` of the runs ``rows`` (at least one) of one method."""
-    times = [row["planning_time_s"] for row in rows if row["planning_time_s"] is not None]
-    return MethodAggregate(method, status_counts(rows), spread(gap_or_infinity(row) for row in rows),
-                           spread(times))
+    timed = [row for row in rows if row["planning_time_s"] is not None]
+    times = [row["planning_time_s"] for row in timed]
+    gaps = [gap_or_infinity(row) for row in rows]
+    counts = status_counts(rows)
+    return MethodAggregate(method, counts, spread(gaps), spread(times), median_interval(gaps, *_factors(rows)),
+                           median_interval(times, *_factors(timed)) if timed else None,
+                           wilson_interval(counts["ok"], len(rows)))
+
+
+def _factors(rows: list[dict]) -> tuple[list[str], list[int]]:
+    """The task and the seed of every run (what :func:`median_interval` resamples)."""
+    return [row["task"] for row in rows], [row["seed"] for row in rows]
 
 
 def median_duration_run(rows: list[dict]) -> dict | None:

@@ -36,7 +36,7 @@ def test_spread_of_nothing_is_none_and_of_values_has_quartiles():
 
 
 def _row(status: str, gap: float | None = None, seed: int = 0, duration: float | None = None, time: float | None = 0.1):
-    return {"status": status, "gap": gap, "seed": seed, "duration_s": duration, "planning_time_s": time}
+    return {"task": "t", "status": status, "gap": gap, "seed": seed, "duration_s": duration, "planning_time_s": time}
 
 
 def test_status_counts_list_every_status_with_zeros():
