@@ -16,9 +16,10 @@ from pathlib import Path
 import numpy as np
 
 import robots
-from bench.report import figures
+from bench.report import figures, result_figures, styles
 from bench.report import markdown as md
-from bench.report.aggregate import gap_or_infinity, median_duration_run, method_aggregate, spread
+from bench.report.aggregate import median_duration_run, method_aggregate, spread
+from bench.report.confidence import median_interval, sign_test, wilson_interval
 from bench.report.pairing import nlp_labels, nlp_partner, option, per_seed_excess
 from bench.sweep.results_file import STATUSES, ResultSet
 from bench.sweep.trajectory_file import read_npz
@@ -109,6 +110,7 @@ _HOW_TO_READ = """\
 How to read this:
 - **gap** = duration / certified bound − 1; the bound (the slowest joint's own jerk-limited optimum, computed by Ruckig) is a duration no motion can beat, so a gap is ≥ 0 for every feasible run.
 - **feasible** = passed the independent judge (velocity, acceleration, jerk, rest at both ends, consistent derivatives, joint range); status `ok` means feasible.
+- **95 % CI** = the 95 % bootstrap interval of a median: 2000 resamples that draw the tasks and, independently, the seeds with replacement (a seed draws the same random numbers on every task, so the runs of one seed are no more independent than those of one task); fixed seed, so the same results give the same interval; none when there are fewer than 6 tasks and fewer than 6 seeds. A rate such as `20/20 (83.9–100.0 %)` carries its 95 % Wilson interval over runs. Why these: `docs/report.md` of trajbench.
 - Every duration, ratio and verdict is the judge's, computed from the trajectory; planning times are the wall time of `plan`, measured by the harness (not the method's own claim). Figures show angles in degrees; everything else is SI (rad, s)."""
 
 
@@ -150,7 +152,9 @@ class _Report:
 
     def __init__(self, results: ResultSet):
         self.results = results
-        self.colors = figures.method_colors(results.methods)
+        self.styles = {label: styles.style(label, results.method_name(label)) for label in results.methods}
+        self.paper_labels = [label for label in results.methods if results.method_name(label) in PAPER_TIMES]
+        self.aggregated = [method_aggregate(label, results.runs(method=label)) for label in results.methods]
         self.figures_dir = results.folder / FIGURES_DIR
         metadata = results.metadata or {}
         self.robot = robots.load(metadata["robot"]) if metadata.get("robot") else None
@@ -190,9 +194,8 @@ class _Report:
         results = self.results
         if PAPER_TASK not in results.tasks:
             return None
-        labels = results.methods
-        paper = [label for label in labels if results.method_name(label) in PAPER_TIMES]
-        peers = [label for label in labels if label not in paper]
+        paper = self.paper_labels
+        peers = [label for label in results.methods if label not in paper]
         bound = results.lower_bound(PAPER_TASK)
         lines = [
             f"## Paper reproduction (task `{PAPER_TASK}`)",
@@ -201,12 +204,14 @@ class _Report:
              "The judge's figures on the paper's task (no method of the paper's Table 4 was run). ")
             + "*ours*: the judged duration, "
             "median and [min, max] over seeds, of the feasible runs (of all runs, marked \\*, when none is "
-            "feasible); the ratios are max |x| / limit over the whole motion and the worst of those runs "
-            "(≤ 1 holds the limit); the gap is the median duration's.",
+            f"feasible), with the 95 % CI of that median; the ratios are "
+            "max |x| / limit over the whole motion and the worst of those runs (≤ 1 holds the limit); the gap "
+            "is the median duration's.",
             "",
         ]
         if paper:
-            header = ["method", "paper (s)", "ours (s)", "feasible", "velocity", "acceleration", "jerk", "gap"]
+            header = ["method", "paper (s)", "ours (s)", "95 % CI (s)", "feasible", "velocity", "acceleration",
+                      "jerk", "gap"]
             rows = [[self._display(label), md.seconds(PAPER_TIMES[results.method_name(label)])]
                     + self._judged_cells(label, bound) for label in paper]
             lines += [md.table(header, rows), ""]
@@ -214,7 +219,7 @@ class _Report:
         if peers:
             lines += ["### Peers", "",
                       "The methods a robotics engineer would pick instead, on the same task and judge.", ""]
-            header = ["method", "ours (s)", "feasible", "velocity", "acceleration", "jerk", "gap"]
+            header = ["method", "ours (s)", "95 % CI (s)", "feasible", "velocity", "acceleration", "jerk", "gap"]
             lines += [md.table(header, [[self._display(label)] + self._judged_cells(label, bound) for label in peers]), ""]
             lines += self._why_not_feasible(peers) + self._descriptions(peers)
         lines += self._joint_figures(PAPER_TASK)
@@ -243,7 +248,9 @@ class _Report:
         ratios = [_worst(chosen, name) for name in ("velocity", "acceleration", "jerk")]
         # no gap from infeasible durations: a starred duration is shown, its gap is not
         gap = statistics.median(durations) / bound - 1 if feasible and bound else None
-        return [timing, f"{len(feasible)}/{len(runs)}", *(md.ratio(r) for r in ratios), md.percent(gap)]
+        return [timing, _interval(median_interval(durations, seeds=[row["seed"] for row in chosen]), md.seconds),
+                _rate(len(feasible), len(runs)),
+                *(md.ratio(r) for r in ratios), md.percent(gap)]
 
     def _why_not_feasible(self, labels: list[str]) -> list[str]:
         lines = []
@@ -285,24 +292,37 @@ class _Report:
             return ["*Joint and flange figures not drawn: no trajectory file is stored for this task.*"]
         limits = {name: np.asarray(definition[name], dtype=float) for name in ("velocity", "acceleration", "jerk")}
         lines = ["### Figures", "",
-                 "Each method's trajectory (for a stochastic method, its median-duration seed), one panel per "
-                 "joint, in degrees; dashed lines are the task's limits; derivative panels show at most "
-                 f"±{figures.LIMIT_VIEW:g} x the limit, so an excursion beyond that is clipped. The position "
-                 "range (±175°) is off-scale and not drawn.", ""]
+                 "Each method's trajectory (for a stochastic method, its median-duration seed), one column per "
+                 "joint: the position in degrees, then velocity, acceleration and jerk divided by the joint's "
+                 "limit, so the dashed ±1 lines are the limits and every joint shares one scale; values beyond "
+                 f"±{figures.LIMIT_VIEW:g} x the limit are clipped. At most {styles.MAX_PER_AXES} methods per "
+                 "figure, grouped as in the tables above; a method has the same colour and line style in every "
+                 "figure.", ""]
         stem = _file_safe(task)
-        for quantity, title, unit, limit in figures.QUANTITIES:
-            path = figures.joint_figure(quantity, curves, limits, self.colors,
-                                        self.figures_dir / f"{stem}_{title}.png")
-            what = f"joint {title} ({unit}) vs time" + (f", with the ±{limit} limits dashed" if limit else "")
-            lines += [f"![{title}]({FIGURES_DIR}/{path.name})", "", f"*Figure: {what}, every method overlaid.*", ""]
-        paths = {label: flange_positions(self.robot, curve["q"]) for label, curve in curves.items()}
-        path = figures.flange_path_figure(paths, self.colors, self.figures_dir / f"{stem}_flange_path.png")
+        named = self._named_groups(list(curves))
+        for name, group in named:
+            path = figures.profile_figure({label: curves[label] for label in group}, limits, self.styles,
+                                          self.figures_dir / f"{stem}_profiles_{_file_safe(name)}.png")
+            lines += [f"![profiles: {name}]({FIGURES_DIR}/{path.name})", "",
+                      f"*Figure: {name}: joint position, velocity, acceleration and jerk vs time.*", ""]
+        paths = [{label: flange_positions(self.robot, curves[label]["q"]) for label in group} for _, group in named]
+        path = figures.flange_path_figure(paths, self.styles, self.figures_dir / f"{stem}_flange_path.png")
         lines += [f"![flange path]({FIGURES_DIR}/{path.name})", "",
-                  "*Figure: the flange's path in 3-D (base frame, m), one line per method, from Drake's forward "
-                  "kinematics (a MultibodyPlant of the robot's URDF). Methods on the straight joint line share "
-                  "one curve (drawn wider for the earlier methods so that coinciding lines stay visible); the "
-                  "others search the path.*", ""]
+                  "*Figure: the flange's path in 3-D (base frame, m), one panel per group of methods (the same "
+                  "groups and axes), from Drake's forward kinematics (a MultibodyPlant of the robot's URDF). "
+                  "Methods on the straight joint line share one curve (drawn wider for the earlier methods so "
+                  "that coinciding lines stay visible); the others search the path.*", ""]
         return lines
+
+    def _named_groups(self, labels: list[str]) -> list[tuple[str, list[str]]]:
+        """``labels`` cut into the groups that share an axes (paper rows, then peers), each named
+        ("paper-1", "peers-2", ... when a part needs more than one)."""
+        named = []
+        for part, members in (("paper", self.paper_labels), ("peers", None)):
+            chunks = [group for group in styles.groups(labels, self.paper_labels)
+                      if (group[0] in self.paper_labels) == (members is not None)]
+            named += [(part if len(chunks) == 1 else f"{part}-{i + 1}", group) for i, group in enumerate(chunks)]
+        return named
 
     # ---------------------------------------------------------------------------- optimality
     def optimality(self) -> str:
@@ -310,15 +330,30 @@ class _Report:
         lines = ["## Optimality", "",
                  "Gap to the certified bound of every feasible run, pooled over tasks and seeds. An infeasible "
                  "run has no gap (a motion that breaks a limit can beat the bound); its count is in the "
-                 "*feasible* column.", ""]
-        rows = []
+                 "*feasible* column. *95 % CI*: of the median gap (see How to read this).", ""]
+        rows, gap_rows = [], []
         for label in results.methods:
             runs = results.runs(method=label)
-            gaps = spread(row["gap"] for row in runs if row["status"] == "ok" and row.get("gap") is not None)
-            cells = ["—"] * 4 if gaps is None else [md.percent(gaps.median), _iqr(gaps, md.percent),
-                                                   md.percent(gaps.best), md.percent(gaps.worst)]
-            rows.append([label, f"{sum(row['status'] == 'ok' for row in runs)}/{len(runs)}", *cells])
-        lines += [md.table(["method", "feasible", "median gap", "IQR", "best", "worst"], rows), ""]
+            ok = [row for row in runs if row["status"] == "ok" and row.get("gap") is not None]
+            gaps = spread(row["gap"] for row in ok)
+            cells = ["—"] * 5 if gaps is None else [
+                md.percent(gaps.median),
+                _interval(median_interval([r["gap"] for r in ok], [r["task"] for r in ok], [r["seed"] for r in ok]),
+                          md.percent),
+                _iqr(gaps, md.percent), md.percent(gaps.best), md.percent(gaps.worst)]
+            rows.append([label, _rate(len(ok), len(runs)), *cells])
+            gap_rows.append(result_figures.GapRow(label, np.array([row["gap"] for row in ok]), len(runs)))
+        lines += [md.table(["method", "feasible", "median gap", "95 % CI", "IQR", "best", "worst"], rows), ""]
+        if any(len(row.gaps) > 1 for row in gap_rows):
+            by_label = {row.label: row for row in gap_rows}
+            panels = [[by_label[label] for label in group] for _, group in self._named_groups(results.methods)]
+            path = result_figures.gap_figure(panels, self.styles, self.figures_dir / "gap.png")
+            lines += [f"![gap per method]({FIGURES_DIR}/{path.name})", "",
+                      "*Figure: the gap to the certified bound of every feasible run (dots), per method: box from "
+                      "the 25th to the 75th percentile, thick bar at the median (written on the right), whiskers "
+                      "to the best and worst run; the axis is linear up to 1 % and logarithmic above, so a method "
+                      "far from the bound does not flatten the others. Grouped as in the tables (paper rows, "
+                      "peers).*", ""]
         lines += self._ga_vs_nlp()
         lines += self._convergence()
         return "\n".join(lines).rstrip()
@@ -326,6 +361,7 @@ class _Report:
     def _ga_vs_nlp(self) -> list[str]:
         results = self.results
         lines = []
+        several = len(results.tasks) > 1
         for ga in (label for label in results.methods if results.method_name(label) == "bspline-ga"):
             for init, title, meaning in _GA_VS_NLP:
                 nlp = nlp_partner(results, ga, init)
@@ -334,43 +370,82 @@ class _Report:
                 excess = per_seed_excess(results.runs(method=ga), results.runs(method=nlp))
                 lines += [f"### GA vs NLP: `{ga}` against {title} (`{nlp}`)", "",
                           f"Per seed and task: duration({ga}) / duration({nlp}) − 1, both judge-feasible. {meaning}", ""]
-                values = [value for _, value in excess]
+                values = [value for _, _, value in excess]
                 summary = spread(values)
                 if summary is None:
                     lines += ["No pair of feasible runs to compare.", ""]
                     continue
                 within = sum(v <= GA_CLOSE for v in values)
-                lines += [md.table(["pairs", "median", "IQR", "best", "worst", f"within {md.percent(GA_CLOSE, 1, False)}"],
+                tasks = [task for task, _, _ in excess]
+                # the sign test needs independent units: one value per task (its median over seeds), or
+                # per seed when there is a single task
+                units = ([statistics.median(v for t, _, v in excess if t == task) for task in dict.fromkeys(tasks)]
+                         if several else values)
+                test = sign_test(units)
+                unit = "tasks (each its median over seeds)" if several else "seeds"
+                lines += [md.table(["pairs", "median", "95 % CI", "IQR", "best", "worst",
+                                    f"within {md.percent(GA_CLOSE, 1, False)}", "sign test"],
                                    [[str(summary.n), md.percent(summary.median),
-                                     _iqr(summary, md.percent),
-                                     md.percent(summary.best), md.percent(summary.worst), f"{within}/{summary.n}"]]), ""]
+                                     _interval(median_interval(values, tasks, [seed for _, seed, _ in excess]),
+                                               md.percent),
+                                     _iqr(summary, md.percent), md.percent(summary.best), md.percent(summary.worst),
+                                     f"{within}/{summary.n}", _sign_test_cell(test)]]), "",
+                          f"Sign test over {len(units)} {unit}: {test.above} above 0, {test.below} below, "
+                          f"{test.ties} tied; two-sided {_p_value(test.p_value)}: the median excess is "
+                          + ("significantly " + ("above" if test.above > test.below else "below") + " 0 at the 5 % level."
+                             if test.significant else "not significantly different from 0 at the 5 % level."), ""]
                 if len(excess) <= 40:
-                    lines += ["Per seed: " + ", ".join(f"{key} {md.percent(value)}" for key, value in excess) + ".", ""]
+                    lines += ["Per seed: " + ", ".join(f"{task} s{seed} {md.percent(value)}"
+                                                       for task, seed, value in excess) + ".", ""]
         return lines
 
     def _convergence(self) -> list[str]:
         results = self.results
         task = PAPER_TASK if PAPER_TASK in results.tasks else results.tasks[0]
-        histories = {}
-        for label in results.methods:
-            series = [((row.get("stats") or {}).get("history") or {}).get("best_duration_s")
-                      for row in results.runs(task, label)]
-            series = [s for s in series if s]
-            if series:
-                length = max(len(s) for s in series)
-                padded = np.full((len(series), length), np.nan)
-                for i, s in enumerate(series):
-                    padded[i, :len(s)] = [np.nan if v is None else v for v in s]
-                histories[label] = padded
-        if not histories:
+        panels: dict[str, result_figures.ConvergencePanel] = {}
+        derived = False
+        bound = results.lower_bound(task)
+        if bound is None:
             return []
-        path = figures.convergence_figure(histories, results.lower_bound(task), self.colors,
-                                          self.figures_dir / f"{_file_safe(task)}_convergence.png")
+        for label in results.methods:
+            seeds = [_best_so_far(row) for row in results.runs(task, label)]
+            seeds = [series for series in seeds if series is not None]
+            if not seeds:
+                continue
+            derived |= any(exact is False for _, _, exact in seeds)
+            nlp = nlp_partner(results, label, "uniform")
+            key = nlp or label
+            if key not in panels:
+                panels[key] = result_figures.ConvergencePanel(self._family_title(label, nlp), bound)
+                if nlp is not None and (optimum := self._median_feasible_duration(task, nlp)) is not None:
+                    panels[key].references.append((f"NLP optimum of the family ({nlp}) {optimum:.4f} s", optimum,
+                                                   self.styles[nlp]))
+            panels[key].runs[label] = [(evaluations, best) for evaluations, best, _ in seeds]
+        if not panels:
+            return []
+        path = result_figures.convergence_figure(list(panels.values()), self.styles,
+                                                 self.figures_dir / f"{_file_safe(task)}_convergence.png")
+        what = ("the duration of the best individual the optimiser's own limit check accepted so far"
+                if not derived else "the duration of each generation's fittest individual (these results predate "
+                "the best-so-far record)")
         return [f"### Convergence (task `{task}`)", "",
-                f"![GA convergence]({FIGURES_DIR}/{path.name})", "",
-                "*Figure: the best duration per generation, median line and 10–90 % band over seeds, with the "
-                "certified bound dashed. These values are the GA's own bookkeeping (its penalised best "
-                "individual), not the judge's; the judged result is in the tables above.*", ""]
+                f"![convergence]({FIGURES_DIR}/{path.name})", "",
+                f"*Figure: {what}, against fitness evaluations: every seed (thin) and the median over seeds "
+                "(thick), one panel per parametrisation, with the NLP optimum of that family (judged; dotted) "
+                "and the certified bound (dashed). These curves are the optimiser's own bookkeeping, not the "
+                "judge's (its check can accept a motion the judge rejects: bspline-ga-paper's jump from rest); "
+                "the judged results are in the tables above.*", ""]
+
+    def _family_title(self, label: str, nlp: str | None) -> str:
+        """What the optimiser ``label`` searches, for a convergence panel's title."""
+        if nlp is None:
+            return f"{label}: its own parametrisation (no NLP over it)"
+        segments, per_joint = (option(self.results, label, key) for key in ("segments", "per_joint"))
+        return f"{segments}-segment B-spline, {'a path per joint' if per_joint else 'one path for all joints'}"
+
+    def _median_feasible_duration(self, task: str, label: str) -> float | None:
+        durations = [row["duration_s"] for row in self.results.runs(task, label) if row["feasible"]]
+        return statistics.median(durations) if durations else None
 
     # ------------------------------------------------------------------------------ segments
     def segments(self) -> str | None:
@@ -398,8 +473,8 @@ class _Report:
             if not series:
                 continue
             bound = results.lower_bound(task)
-            colors = figures.method_colors(list(series))
-            path = figures.segments_figure(series, bound, colors,
+            series_styles = {name: styles.style(name.replace(" ", "-"), "bspline-nlp") for name in series}
+            path = result_figures.segments_figure(series, bound, series_styles,
                                            self.figures_dir / f"{_file_safe(task)}_segments.png")
             lines += [f"### Task `{task}`", "", md.table(["method", "segments", "duration (s)", "feasible", "gap"], rows), "",
                       f"![duration vs segments]({FIGURES_DIR}/{path.name})", "",
@@ -411,47 +486,60 @@ class _Report:
     # ------------------------------------------------------------------------- planning time
     def planning_time(self) -> str:
         rows = []
-        for label in self.results.methods:
-            runs = self.results.runs(method=label)
-            times = spread(row["planning_time_s"] for row in runs if row["planning_time_s"] is not None)
+        for aggregate in self.aggregated:
+            runs = self.results.runs(method=aggregate.method)
+            times = aggregate.planning_time
             evaluations = [row["stats"]["evaluations"] for row in runs
                            if isinstance((row.get("stats") or {}).get("evaluations"), (int, float))]
-            rows.append([label, str(len(runs)),
+            rows.append([aggregate.method, str(len(runs)),
                          md.elapsed(times.median) if times else "—",
+                         _interval(aggregate.time_interval, md.elapsed),
                          _iqr(times, md.elapsed) if times else "—",
                          f"{statistics.median(evaluations):.0f}" if evaluations else "—"])
-        return "\n".join(["## Planning time", "",
-                          "Wall time of `plan` per run, measured by the harness, not the method's own claim "
-                          "(it includes any one-time set-up the method does in that call); fitness evaluations where the method counts them. "
-                          "`trajbench perf` measures planning time properly (warm-up, repeats, calibration).", "",
-                          md.table(["method", "runs", "median", "IQR", "evaluations (median)"], rows)])
+        lines = ["## Planning time", "",
+                 "Wall time of `plan` per run, measured by the harness, not the method's own claim "
+                 "(it includes any one-time set-up the method does in that call); fitness evaluations where the "
+                 "method counts them; *95 % CI*: of the median. "
+                 "`trajbench perf` measures planning time properly (warm-up, repeats, calibration).", "",
+                 md.table(["method", "runs", "median", "95 % CI", "IQR", "evaluations (median)"], rows), ""]
+        lines += self._time_vs_gap()
+        return "\n".join(lines).rstrip()
+
+    def _time_vs_gap(self) -> list[str]:
+        """The trade-off a user picks a planner by: planning time against gap, one point per run."""
+        results = self.results
+        points = {}
+        for label in results.methods:
+            runs = results.runs(method=label)
+            ok = [row for row in runs if row["status"] == "ok" and row.get("gap") is not None
+                  and row["planning_time_s"] is not None]
+            points[label] = (np.array([row["planning_time_s"] for row in ok]), np.array([row["gap"] for row in ok]),
+                             len(runs))
+        if not any(len(times) for times, _, _ in points.values()):
+            return []
+        panels = [{label: points[label] for label in group} for _, group in self._named_groups(results.methods)]
+        path = result_figures.time_gap_figure(panels, self.styles, self.figures_dir / "time_vs_gap.png")
+        return [f"![planning time vs gap]({FIGURES_DIR}/{path.name})", "",
+                "*Figure: planning time (log axis) against the gap to the certified bound, one point per "
+                "judge-feasible run (over every task and seed); the legend counts the feasible runs where some "
+                "are not. Lower left is better: fast and near the optimum. The gap axis is linear up to 1 % "
+                "and logarithmic above. Grouped as in the tables (paper rows, peers).*", ""]
 
     # ---------------------------------------------------------------------------- aggregates
     def aggregates(self) -> str:
         results = self.results
-        aggregates = [method_aggregate(label, results.runs(method=label)) for label in results.methods]
-        rows = [[a.method, str(a.n), *(str(a.counts[s]) for s in STATUSES), md.percent(a.success, 1, signed=False),
-                 md.percent(a.gap.median), _iqr(a.gap, md.percent), md.percent(a.gap.worst)]
-                for a in aggregates]
-        lines = ["## Aggregates", "",
-                 f"Per method over all {len(results.tasks)} task(s) and seeds, in the OMPL / Planner Arena "
-                 "spirit: failures are counted, not dropped. A run without a feasible motion counts as an "
-                 "infinite gap (∞), so the median is ∞ when more than half the runs failed.", "",
-                 md.table(["method", "n", *STATUSES, "success", "median gap", "IQR", "worst"], rows)]
-        if len(results.tasks) > 1:
-            gaps = {a.method: [g for g in map(gap_or_infinity, results.runs(method=a.method)) if math.isfinite(g)]
-                    for a in aggregates}
-            drawn = {label: values for label, values in gaps.items() if values}
-            if drawn:
-                failures = {a.method: a.n - a.counts["ok"] for a in aggregates}
-                path = figures.gap_boxplot(drawn, failures, self.figures_dir / "gap_boxplot.png")
-                lines += ["", f"![gap per method]({FIGURES_DIR}/{path.name})", "",
-                          "*Figure: box plots of the gap to the certified bound (%) of the feasible runs per "
-                          "method over every task and seed (whiskers: min and max); the tick label counts "
-                          "the runs that gave no feasible motion"
-                          + "".join(f"; {label} has no feasible run and is not drawn" for label in gaps if not gaps[label])
-                          + ".*"]
-        return "\n".join(lines)
+        rows = [[a.method, str(a.n), *(str(a.counts[s]) for s in STATUSES),
+                 md.percent(a.success, 1, signed=False) + (f" ({_percent_range(a.success_interval)})" if a.n > 1 else ""),
+                 md.percent(a.gap.median), _interval(a.gap_interval, md.percent), _iqr(a.gap, md.percent),
+                 md.percent(a.gap.worst)]
+                for a in self.aggregated]
+        return "\n".join([
+            "## Aggregates", "",
+            f"Per method over all {len(results.tasks)} task(s) and seeds, in the OMPL / Planner Arena "
+            "spirit: failures are counted, not dropped. A run without a feasible motion counts as an "
+            "infinite gap (∞), so the median is ∞ when more than half the runs failed. *95 % CI*: of the "
+            "median gap, ∞ counted.", "",
+            md.table(["method", "n", *STATUSES, "success", "median gap", "95 % CI", "IQR", "worst"], rows)])
 
     # ------------------------------------------------------------------------------ failures
     def failures(self) -> str:
@@ -498,6 +586,52 @@ def flange_positions(robot, q: np.ndarray) -> np.ndarray:
         plant.SetPositions(context, qi)
         out[i] = plant.CalcRelativeTransform(context, world, flange).translation()
     return out
+
+
+def _best_so_far(row: dict) -> tuple[np.ndarray, np.ndarray, bool] | None:
+    """A run's convergence record: (evaluations (k,), best-so-far duration (k,) s, NaN before the
+    first feasible individual, whether it is the best-so-far record); None without a history.
+
+    Results written before the best-so-far record (``best_feasible_duration_s``, ``evaluations``
+    per generation) give each generation's fittest individual, and evaluations counted as one
+    population per generation (``exact`` False)."""
+    stats = row.get("stats") or {}
+    history = stats.get("history") or {}
+    best = history.get("best_feasible_duration_s")
+    exact = best is not None
+    best = best if exact else history.get("best_duration_s")
+    if not best:
+        return None
+    best = np.array([np.nan if value is None else value for value in best], dtype=float)
+    evaluations = history.get("evaluations")
+    if evaluations is None:
+        if not isinstance(stats.get("evaluations"), (int, float)):
+            return None
+        evaluations = np.arange(1, len(best) + 1) * (stats["evaluations"] / len(best))
+        exact = False
+    return np.asarray(evaluations, dtype=float), best, exact
+
+
+def _interval(interval: tuple[float, float] | None, form) -> str:
+    """A confidence interval as "low – high", each formatted by ``form``; "—" for none."""
+    return "—" if interval is None else f"{form(interval[0])} – {form(interval[1])}"
+
+
+def _rate(successes: int, n: int) -> str:
+    """"k/n", with the Wilson interval of the rate when there are several runs."""
+    return f"{successes}/{n}" + (f" ({_percent_range(wilson_interval(successes, n))})" if n > 1 else "")
+
+
+def _percent_range(interval: tuple[float, float]) -> str:
+    return f"{100 * interval[0]:.1f}–{100 * interval[1]:.1f} %"
+
+
+def _p_value(p: float) -> str:
+    return f"p = {p:.2g}" if p >= 1e-4 else f"p = {p:.1e}"
+
+
+def _sign_test_cell(test) -> str:
+    return f"{_p_value(test.p_value)}, {'significant' if test.significant else 'not significant'}"
 
 
 def _iqr(summary, form) -> str:

@@ -60,9 +60,9 @@ def _comparable(value):
     return tuple(value) if isinstance(value, list) else value
 
 
-def per_seed_excess(ga_runs: list[dict], nlp_runs: list[dict]) -> list[tuple[str, float]]:
-    """(``"task s<seed>"``, duration(ga) / duration(nlp) - 1) for every feasible GA run with a
-    feasible NLP partner on its task: the NLP run of the same seed when the NLP is seeded
+def per_seed_excess(ga_runs: list[dict], nlp_runs: list[dict]) -> list[tuple[str, int, float]]:
+    """(task, seed, duration(ga) / duration(nlp) - 1) for every feasible GA run with a feasible
+    NLP partner on its task: the NLP run of the same seed when the NLP is seeded
     (``init="ga"``), else its one run (seed 0). Sorted by task and seed."""
     seeded = any(row["stochastic"] for row in nlp_runs)
     partners = {(row["task"], row["seed"]): row for row in nlp_runs if row["feasible"]}
@@ -70,5 +70,5 @@ def per_seed_excess(ga_runs: list[dict], nlp_runs: list[dict]) -> list[tuple[str
     for row in sorted(ga_runs, key=lambda r: (r["task"], r["seed"])):
         partner = partners.get((row["task"], row["seed"] if seeded else 0))
         if row["feasible"] and partner is not None:
-            pairs.append((f"{row['task']} s{row['seed']}", row["duration_s"] / partner["duration_s"] - 1))
+            pairs.append((row["task"], row["seed"], row["duration_s"] / partner["duration_s"] - 1))
     return pairs

@@ -61,11 +61,11 @@ def test_numbers_are_the_judges(folder):
     ruckig = _row(rows, "table4__ruckig__s0")
     assert ruckig["status"] == "ok"
     line = next(line for line in text.splitlines() if line.startswith("| ruckig | "))
-    assert f"| {md.seconds(ruckig['duration_s'])} | 1/1 |" in line
+    assert f"| {md.seconds(ruckig['duration_s'])} | — | 1/1 |" in line  # one run: no interval
     assert md.percent(ruckig["gap"]) in line
     toppra = _row(rows, "table4__toppra__s0")
     line = next(line for line in text.splitlines() if line.startswith("| toppra | "))
-    assert f"{md.seconds(toppra['duration_s'])} \\* | 0/1 |" in line  # shown, but not feasible
+    assert f"{md.seconds(toppra['duration_s'])} \\* | — | 0/1 |" in line  # shown, but not feasible
     assert line.rstrip().endswith("| — |")  # but no gap from an infeasible duration
     assert f"**toppra** not feasible in 1 run(s); violates {', '.join(toppra['violated'])}" in text
 
@@ -73,7 +73,7 @@ def test_numbers_are_the_judges(folder):
 def test_failed_and_infeasible_runs_are_counted_and_listed(folder):
     path, rows = folder
     text = (path / "report.md").read_text()
-    assert "| ga-broken | 2 | 0 | 0 | 2 | 0 | 0.0 % | ∞ |" in text  # aggregates: 2 failed of 2
+    assert "| ga-broken | 2 | 0 | 0 | 2 | 0 | 0.0 % (0.0–65.8 %) | ∞ |" in text  # aggregates: 2 failed of 2, Wilson
     assert "**ga-broken** not feasible in 1 run(s); failed: no solution found (toy)" in text
     failures = text.split("## Failures")[1]
     assert "| ga-broken | failed |" in failures and "no solution found (toy)" in failures
@@ -85,9 +85,9 @@ def test_every_figure_is_written_referenced_and_explained(folder):
     path, _ = folder
     text = (path / "report.md").read_text()
     referenced = re.findall(r"!\[[^\]]*\]\((figures/[^)]+\.png)\)\n\n\*Figure: [^*]+\*", text)
-    assert {"figures/table4_position.png", "figures/table4_velocity.png", "figures/table4_acceleration.png",
-            "figures/table4_jerk.png", "figures/table4_flange_path.png", "figures/table4_convergence.png",
-            "figures/gap_boxplot.png"} <= set(referenced)
+    assert {"figures/table4_profiles_paper.png", "figures/table4_profiles_peers.png",
+            "figures/table4_flange_path.png", "figures/table4_convergence.png", "figures/gap.png",
+            "figures/time_vs_gap.png"} <= set(referenced)
     assert len(referenced) == text.count("![")
     written = {f"figures/{p.name}" for p in (path / "figures").glob("*.png")}
     assert written == set(referenced)
