@@ -122,17 +122,23 @@ def build_parser() -> argparse.ArgumentParser:
                        help="allowed factor on normalised planning time (default 2)")
     check.set_defaults(handler=_check)
 
-    export = commands.add_parser("export", help="export one run's trajectory for a controller",
-                                 description="Write a CSV a robot controller can stream: time, joint "
-                                             "positions and velocities of run RUN_ID in DIR.")
+    export = commands.add_parser("export", help="export a run for a controller, or a results folder for "
+                                 "Planner Arena", description=(
+                                     "DIR RUN_ID --csv: a CSV a robot controller can stream (time, joint positions "
+                                     "and velocities of run RUN_ID). DIR --planner-arena FILE: append every run of "
+                                     "DIR to FILE, an OMPL Planner Arena database (created if missing; a file that "
+                                     "is not one is refused); runs already in FILE are skipped."))
     export.add_argument("out_dir", metavar="DIR", type=Path, help="a results folder")
-    export.add_argument("run_id", metavar="RUN_ID", help="the run (see results.jsonl)")
-    export.add_argument("--csv", action="store_true", required=True, help="write CSV (the only format)")
-    export.add_argument("--rate", metavar="HZ", type=_positive_float, default=200.0,
-                        help="sample rate, Hz (default 200)")
+    export.add_argument("run_id", metavar="RUN_ID", nargs="?", help="the run (see results.jsonl); with --csv")
+    kind = export.add_mutually_exclusive_group(required=True)
+    kind.add_argument("--csv", action="store_true", help="write one run as CSV")
+    kind.add_argument("--planner-arena", metavar="FILE", type=Path,
+                      help="append the folder's runs to this Planner Arena database (SQLite)")
+    export.add_argument("--rate", metavar="HZ", type=_positive_float, default=None,
+                        help="with --csv: sample rate, Hz (default 200)")
     export.add_argument("--controller", action="store_true",
-                        help="joint angles in the vendor controller's convention (Robot.to_controller)")
-    export.add_argument("--out", metavar="FILE", type=Path, help="destination (default beside the npz)")
+                        help="with --csv: joint angles in the vendor controller's convention (Robot.to_controller)")
+    export.add_argument("--out", metavar="FILE", type=Path, help="with --csv: destination (default beside the npz)")
     export.set_defaults(handler=_export)
     return parser
 
@@ -246,9 +252,21 @@ def _check(args, command: str) -> int:
 
 
 def _export(args, command: str) -> int:
+    if args.planner_arena is not None:
+        from bench.report.planner_arena import export_planner_arena
+
+        csv_options = [name for name, given in (("RUN_ID", args.run_id is not None), ("--rate", args.rate is not None),
+                                                ("--controller", args.controller), ("--out", args.out is not None))
+                       if given]
+        if csv_options:
+            raise InputError(f"--planner-arena exports the whole folder; {', '.join(csv_options)} belong(s) to --csv")
+        print(export_planner_arena(args.out_dir, args.planner_arena).describe(args.planner_arena))
+        return OK
     from bench.report.controller_csv import write_csv
 
-    print(write_csv(args.out_dir, args.run_id, args.rate, args.controller, args.out))
+    if args.run_id is None:
+        raise InputError("--csv needs the RUN_ID of the run to export (see DIR/results.jsonl)")
+    print(write_csv(args.out_dir, args.run_id, 200.0 if args.rate is None else args.rate, args.controller, args.out))
     return OK
 
 

@@ -92,7 +92,10 @@ def _bad_cases(tmp_path: Path):
         (["run", suite, "--address", "127.0.0.1:8786"], "--address is the Dask scheduler of --executor dask"),
         (["fly"], "invalid choice: 'fly'"),
         (["report", tmp_path / "nowhere"], "not a results folder"),
-        (["export", tmp_path, "x"], "the following arguments are required: --csv"),
+        (["export", tmp_path, "x"], "one of the arguments --csv --planner-arena is required"),
+        (["export", tmp_path, "--csv"], "--csv needs the RUN_ID"),
+        (["export", tmp_path, "x", "--planner-arena", tmp_path / "b.db"], "RUN_ID belong(s) to --csv"),
+        (["export", tmp_path, "--planner-arena", afile], "not a Planner Arena database; refusing"),
         # refused before the benchmark runs, not with a traceback after it
         (["perf", "--methods", "ruckig", "--json", "/proc/x/y.json"],
          "--json /proc/x/y.json: the folder /proc/x does not exist"),
@@ -170,6 +173,16 @@ def test_check_exits_1_on_a_regression(swept, tmp_path, capsys):
     baseline.write_text("".join(json.dumps(row) + "\n" for row in faster))
     assert main(["check", str(baseline), str(out)]) == 1
     capsys.readouterr()
+
+
+def test_export_appends_to_a_planner_arena_database(swept, tmp_path, capsys):
+    _, out, _ = swept
+    dest = tmp_path / "bench.db"
+    assert main(["export", str(out), "--planner-arena", str(dest)]) == 0
+    assert "added 2 run(s) in 1 new experiment row(s)" in capsys.readouterr().out
+    assert main(["export", str(out), "--planner-arena", str(dest)]) == 0
+    again = capsys.readouterr().out
+    assert "added 0 run(s)" in again and "2 run(s) already there, skipped" in again
 
 
 def test_export_writes_a_csv(swept, tmp_path, capsys):
