@@ -300,12 +300,13 @@ class _Report:
                  "figure.", ""]
         stem = _file_safe(task)
         named = self._named_groups(list(curves))
-        for name, group in named:
+        for key, title, group in named:
             path = figures.profile_figure({label: curves[label] for label in group}, limits, self.styles,
-                                          self.figures_dir / f"{stem}_profiles_{_file_safe(name)}.png")
-            lines += [f"![profiles: {name}]({FIGURES_DIR}/{path.name})", "",
-                      f"*Figure: {name}: joint position, velocity, acceleration and jerk vs time.*", ""]
-        paths = [{label: flange_positions(self.robot, curves[label]["q"]) for label in group} for _, group in named]
+                                          self.figures_dir / f"{stem}_profiles_{key}.png")
+            lines += [f"![profiles: {title}]({FIGURES_DIR}/{path.name})", "",
+                      f"*Figure: {title}: joint position, velocity, acceleration and jerk vs time.*", ""]
+        paths = [{label: flange_positions(self.robot, curves[label]["q"]) for label in group}
+                 for _, _, group in named]
         path = figures.flange_path_figure(paths, self.styles, self.figures_dir / f"{stem}_flange_path.png")
         lines += [f"![flange path]({FIGURES_DIR}/{path.name})", "",
                   "*Figure: the flange's path in 3-D (base frame, m), one panel per group of methods (the same "
@@ -314,14 +315,17 @@ class _Report:
                   "that coinciding lines stay visible); the others search the path.*", ""]
         return lines
 
-    def _named_groups(self, labels: list[str]) -> list[tuple[str, list[str]]]:
-        """``labels`` cut into the groups that share an axes (paper rows, then peers), each named
-        ("paper-1", "peers-2", ... when a part needs more than one)."""
+    def _named_groups(self, labels: list[str]) -> list[tuple[str, str, list[str]]]:
+        """``labels`` in the groups that share an axes (:func:`styles.groups`), each with a file
+        name key and a title ("paper-2", "the paper's rows (2 of 2)"; "peers", "the peers")."""
+        cut = styles.groups(labels, self.paper_labels)
         named = []
-        for part, members in (("paper", self.paper_labels), ("peers", None)):
-            chunks = [group for group in styles.groups(labels, self.paper_labels)
-                      if (group[0] in self.paper_labels) == (members is not None)]
-            named += [(part if len(chunks) == 1 else f"{part}-{i + 1}", group) for i, group in enumerate(chunks)]
+        for key, title, members in (("paper", "the paper's rows", [g for g in cut if g[0] in self.paper_labels]),
+                                    ("peers", "the peers", [g for g in cut if g[0] not in self.paper_labels])):
+            for i, group in enumerate(members):
+                several = len(members) > 1
+                named.append((f"{key}-{i + 1}" if several else key,
+                              f"{title} ({i + 1} of {len(members)})" if several else title, group))
         return named
 
     # ---------------------------------------------------------------------------- optimality
@@ -346,7 +350,7 @@ class _Report:
         lines += [md.table(["method", "feasible", "median gap", "95 % CI", "IQR", "best", "worst"], rows), ""]
         if any(len(row.gaps) > 1 for row in gap_rows):
             by_label = {row.label: row for row in gap_rows}
-            panels = [[by_label[label] for label in group] for _, group in self._named_groups(results.methods)]
+            panels = [[by_label[label] for label in group] for group in styles.groups(results.methods, self.paper_labels)]
             path = result_figures.gap_figure(panels, self.styles, self.figures_dir / "gap.png")
             lines += [f"![gap per method]({FIGURES_DIR}/{path.name})", "",
                       "*Figure: the gap to the certified bound of every feasible run (dots), per method: box from "
@@ -517,7 +521,7 @@ class _Report:
                              len(runs))
         if not any(len(times) for times, _, _ in points.values()):
             return []
-        panels = [{label: points[label] for label in group} for _, group in self._named_groups(results.methods)]
+        panels = [{label: points[label] for label in group} for group in styles.groups(results.methods, self.paper_labels)]
         path = result_figures.time_gap_figure(panels, self.styles, self.figures_dir / "time_vs_gap.png")
         return [f"![planning time vs gap]({FIGURES_DIR}/{path.name})", "",
                 "*Figure: planning time (log axis) against the gap to the certified bound, one point per "
