@@ -347,8 +347,9 @@ class BSplineGAPlanner:
             "history": {"best_fitness": result.history_fitness.tolist(),
                         "best_duration_s": PenaltyFitness.durations(fitness.control_points(result.history_values)[0]).tolist(),
                         "best_feasible_duration_s": _best_feasible_durations(fitness, result.history_feasible_values),
-                        "evaluations": result.history_evaluations.tolist(),
-                        "elapsed_s": np.round(result.history_elapsed_s, 6).tolist()},
+                        "evaluations": result.history_evaluations.tolist()},
+            # the GA's own clock at each generation's end: a timing, so outside the reproducible history
+            "generation_clock_s": np.round(result.history_elapsed_s, 6).tolist(),
             "evaluations": result.evaluations,
             "genome": layout.describe(winner),
             "time_scale": float(PenaltyFitness.durations(T)[0]

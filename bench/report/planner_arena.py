@@ -277,8 +277,10 @@ def _run_columns(row: dict) -> dict:
 def _progress(row: dict) -> list[dict]:
     """An optimiser's best-so-far duration (s) and evaluations at its own clock (s since its
     search began), from its history; nothing when it records no clock."""
-    history = (row.get("stats") or {}).get("history") or {}
-    clock, best, evaluations = (history.get(key) for key in ("elapsed_s", "best_feasible_duration_s", "evaluations"))
+    stats = row.get("stats") or {}
+    history = stats.get("history") or {}
+    clock = stats.get("generation_clock_s")
+    best, evaluations = history.get("best_feasible_duration_s"), history.get("evaluations")
     if not clock or not best or len(best) != len(clock):
         return []
     counts = evaluations if evaluations and len(evaluations) == len(clock) else [None] * len(clock)

@@ -71,7 +71,8 @@ def test_bspline_ga_plan_carries_history_and_genome(paper_problem):
     best = [d for d in history["best_feasible_duration_s"] if d is not None]
     assert best and all(later <= earlier for earlier, later in zip(best, best[1:]))
     assert best[-1] * rescale == pytest.approx(plan.trajectory.duration)  # the winner is the best feasible one
-    assert len(history["elapsed_s"]) == 8 and history["elapsed_s"][-1] <= plan.planning_time_s
+    clock = plan.stats["generation_clock_s"]
+    assert len(clock) == 8 and clock == sorted(clock) and clock[-1] <= plan.planning_time_s
 
 
 def test_bspline_ga_is_seeded(paper_problem):
