@@ -50,23 +50,35 @@ def median_interval(values, tasks=None, seeds=None) -> tuple[float, float] | Non
         return None
     rng = np.random.default_rng(SEED)
     order = np.argsort(values, kind="stable")
-    ordered = values[order]
-    weights = np.ones((RESAMPLES, len(values)), dtype=np.int64)
+    # resamples in blocks of at most ~4e6 weights, so that a large suite stays within memory
+    block = max(1, min(RESAMPLES, 4_000_000 // len(values)))
+    medians = np.concatenate([_resampled_medians(values[order], [(member[order], levels) for member, levels in factors],
+                                                 min(block, RESAMPLES - start), rng)
+                              for start in range(0, RESAMPLES, block)])
+    tail = (1 - LEVEL) / 2  # outward order statistics: no interpolation towards an infinite median
+    return float(np.quantile(medians, tail, method="lower")), float(np.quantile(medians, 1 - tail, method="higher"))
+
+
+def _resampled_medians(ordered: np.ndarray, factors: list[tuple[np.ndarray, int]], count: int,
+                       rng: np.random.Generator) -> np.ndarray:
+    """Medians of ``count`` resamples of the sorted ``ordered`` (n,) values.
+
+    ``factors``: per factor, (level of each value (n,), number of levels); a resample weighs each
+    value by the product over factors of how often its level was drawn. Resamples that drew no
+    value at all (possible when tasks x seeds is not a full grid) are left out.
+    """
+    weights = np.ones((count, len(ordered)), dtype=np.int64)
     for member, levels in factors:
-        # how often each level is drawn in each resample, (RESAMPLES, levels), read per value
-        draws = rng.integers(0, levels, (RESAMPLES, levels)) + levels * np.arange(RESAMPLES)[:, None]
-        counts = np.bincount(draws.ravel(), minlength=RESAMPLES * levels).reshape(RESAMPLES, levels)
-        weights *= counts[:, member[order]]
+        draws = rng.integers(0, levels, (count, levels)) + levels * np.arange(count)[:, None]
+        counts = np.bincount(draws.ravel(), minlength=count * levels).reshape(count, levels)
+        weights *= counts[:, member]
     cumulative = np.cumsum(weights, axis=1)
     total = cumulative[:, -1]
-    valid = total > 0
-    cumulative, total = cumulative[valid], total[valid]
+    cumulative, total = cumulative[total > 0], total[total > 0]
     low = ordered[np.argmax(cumulative >= ((total + 1) // 2)[:, None], axis=1)]
     high = ordered[np.argmax(cumulative >= (total // 2 + 1)[:, None], axis=1)]
     infinite = np.isinf(low) | np.isinf(high)
-    medians = np.where(infinite, np.inf, 0.5 * (np.where(infinite, 0.0, low) + np.where(infinite, 0.0, high)))
-    tail = (1 - LEVEL) / 2  # outward order statistics: no interpolation towards an infinite median
-    return float(np.quantile(medians, tail, method="lower")), float(np.quantile(medians, 1 - tail, method="higher"))
+    return np.where(infinite, np.inf, 0.5 * (np.where(infinite, 0.0, low) + np.where(infinite, 0.0, high)))
 
 
 def _levels(labels) -> tuple[np.ndarray, int]:
