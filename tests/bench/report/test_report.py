@@ -134,7 +134,9 @@ def test_ga_vs_nlp_per_seed_and_against_its_own_polish(tmp_path):
     section = text.split("### GA vs NLP: `bspline-ga` against the NLP optimum")[1].split("###")[0]
     assert "(`bspline-nlp`)" in section
     assert "table4 s0 +1.03 %, table4 s1 +0.00 %, table4 s2 +3.84 %." in section
-    assert "| 3 | +1.03 % |" in section and "| 1/3 |" in section  # pairs, median; within 0.5 %
+    assert "| 3 | +1.03 % | — |" in section and "| 1/3 |" in section  # pairs, median, no CI of 3; within 0.5 %
+    assert "Sign test over 3 seeds: 2 above 0, 0 below, 1 tied; two-sided p = 0.5: the median excess is not " \
+           "significantly different from 0" in section
     own = text.split("against its own polish (`nlp-from-ga`)")[1].split("##")[0]
     assert "table4 s0 +1.03 %, table4 s1 +0.00 %, table4 s2 +2.78 %." in own
 
