@@ -17,28 +17,25 @@ import statistics
 
 import numpy as np
 
-import robots
 from bench.report import markdown as md
 from bench.perf.calibration import calibration_times, timed
 from bench.errors import InputError
-from bench.sweep.metadata import cpu_description
-from bench.sweep.suite import load_suite
+from bench.perf.tasks import PAPER_TASK
+from bench.sweep.metadata import cpu_description, git_state
 
 #: what a perf JSON file says it is
 PERF_KIND = "trajbench-perf"
 #: version of the perf JSON layout (2: ``planning_time_s`` is the harness's wall time)
 PERF_FORMAT = 2
 #: the suite and task perf runs on
-PERF_SUITE, PERF_TASK = "paper", "table4"
+PERF_SUITE, PERF_TASK = PAPER_TASK.suite, PAPER_TASK.task
 #: calibration repeats before and after the methods
 CALIBRATION_REPEATS = 5
 
 
 def paper_problem():
     """The paper's task (the bundled ``paper`` suite's ``table4``) as a Problem."""
-    suite = load_suite(PERF_SUITE)
-    task = next(task for task in suite.tasks if task.name == PERF_TASK)
-    return task.problem(robots.load(suite.robot))
+    return PAPER_TASK.problem()
 
 
 def run_perf(methods: list[str] | None = None, repeats: int = 10, warmup: int = 1) -> dict:
@@ -52,9 +49,11 @@ def run_perf(methods: list[str] | None = None, repeats: int = 10, warmup: int = 
 
     Returns
     -------
-    JSON-safe dict: ``kind``, ``format``, ``task``, ``repeats``, ``warmup``, ``calibration_s``
-    (median of the calibration workload), ``calibration`` (its runs before and after),
-    ``machine``, and ``methods`` {name: figures, see :func:`measure`}
+    JSON-safe dict: ``kind``, ``format``, ``task``, ``git_commit`` and ``git_dirty`` (the
+    commit of the timed code, and whether its files, ``reports/`` aside, differ from it; None
+    outside a git checkout), ``repeats``, ``warmup``, ``calibration_s`` (median of the
+    calibration workload), ``calibration`` (its runs before and after), ``machine``, and
+    ``methods`` {name: figures, see :func:`measure`}
 
     Raises
     ------
@@ -75,6 +74,7 @@ def run_perf(methods: list[str] | None = None, repeats: int = 10, warmup: int = 
     figures = {name: measure(REGISTRY[name](), problem, repeats, warmup) for name in names}
     after = calibration_times(CALIBRATION_REPEATS)
     calibration = statistics.median(before + after)
+    commit, dirty = git_state(ignore=("reports",))
     for entry in figures.values():
         if entry["planning_time_s"] is not None:
             entry["ratio_to_calibration"] = entry["planning_time_s"]["median"] / calibration
@@ -82,6 +82,8 @@ def run_perf(methods: list[str] | None = None, repeats: int = 10, warmup: int = 
         "kind": PERF_KIND,
         "format": PERF_FORMAT,
         "task": {"suite": PERF_SUITE, "name": PERF_TASK},
+        "git_commit": commit,
+        "git_dirty": dirty,
         "repeats": repeats,
         "warmup": warmup,
         "calibration_s": calibration,

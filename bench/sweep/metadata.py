@@ -34,7 +34,7 @@ def sweep_metadata(suite, seeds: int, lower_bounds: dict[str, float], command: s
     dict with suite, robot, tasks, methods, seeds, trajbench_version, git_commit, git_dirty,
     packages, cpu, python, date, command, lower_bounds and ``extra``
     """
-    commit, dirty = _git_state()
+    commit, dirty = git_state()
     return {
         "suite": suite.name,
         "robot": suite.robot,
@@ -102,14 +102,21 @@ def _version(package: str) -> str | None:
         return None
 
 
-def _git_state() -> tuple[str | None, bool | None]:
+def git_state(ignore: tuple[str, ...] = ()) -> tuple[str | None, bool | None]:
     """(HEAD commit, whether tracked files differ from it) of the source tree, or (None, None)
-    when it is not a git checkout (an installed package)."""
+    when it is not a git checkout (an installed package).
+
+    Parameters
+    ----------
+    ignore : folders of the tree whose changes do not count (e.g. ``("reports",)``: results
+        written before the code was timed do not make the code differ from the commit)
+    """
+    excludes = [f":(exclude){folder}" for folder in ignore]
     try:
         commit = subprocess.run(["git", "rev-parse", "HEAD"], cwd=_REPOSITORY, capture_output=True,
                                 text=True, timeout=10, check=True).stdout.strip()
-        status = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no"], cwd=_REPOSITORY,
-                                capture_output=True, text=True, timeout=10, check=True).stdout
+        status = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no", "--", ".", *excludes],
+                                cwd=_REPOSITORY, capture_output=True, text=True, timeout=10, check=True).stdout
     except (OSError, subprocess.SubprocessError):
         return None, None
     return commit, bool(status.strip())

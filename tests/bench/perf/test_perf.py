@@ -78,3 +78,25 @@ def test_perf_reports_the_harness_wall_time_not_the_method_s_claim(paper_suite_l
     assert entry["first_call"]["planning_time_s"] >= UnderstatingPlanner.SLEEP_S
     assert entry["method_planning_time_s"] == {"median": 1e-9, "min": 1e-9, "max": 1e-9}
     assert entry["first_call"]["method_planning_time_s"] == 1e-9
+
+
+def test_perf_records_the_commit_it_timed(paper_suite_loads):
+    from bench.sweep.metadata import git_state
+
+    result = run_perf(methods=["paper-table3"], repeats=1, warmup=0)
+    assert (result["git_commit"], result["git_dirty"]) == git_state(ignore=("reports",))
+    assert result["git_commit"] is None or len(result["git_commit"]) == 40
+
+
+def test_every_gate_task_rebuilds_the_same_problem_from_its_spec():
+    import robots
+    from bench.perf.tasks import GATE_TASKS, PAPER_TASK
+    from methods import Problem
+
+    assert PAPER_TASK in GATE_TASKS and PAPER_TASK.label == "paper/table4"
+    for task in GATE_TASKS:
+        spec = json.loads(json.dumps(task.spec()))  # what a timing process receives
+        rebuilt, problem = Problem(robots.load(spec["robot"]), **spec["problem"]), task.problem()
+        assert spec["label"] == task.label
+        for key in ("q_start", "q_goal", "velocity", "acceleration", "jerk"):
+            assert getattr(rebuilt, key).tolist() == getattr(problem, key).tolist()
