@@ -1,7 +1,9 @@
 """The ``trajbench`` command (also ``python -m bench``).
 
 Exit codes: 0 ok; 1 a regression or a failed check; 2 bad input (one line on stderr, no
-traceback); 130 a sweep interrupted by Ctrl-C (finished runs kept; ``--resume`` continues).
+traceback); 3 the environment failed (one line: git missing, a worktree that cannot be made, a
+timing process that died); 130 interrupted by Ctrl-C (a sweep keeps its finished runs and
+``--resume`` continues).
 """
 
 from __future__ import annotations
@@ -13,10 +15,10 @@ import shlex
 import sys
 from pathlib import Path
 
-from bench.errors import InputError
+from bench.errors import EnvironmentFailure, InputError
 
 #: exit codes
-OK, REGRESSION, BAD_INPUT, INTERRUPTED = 0, 1, 2, 130
+OK, REGRESSION, BAD_INPUT, ENVIRONMENT, INTERRUPTED = 0, 1, 2, 3, 130
 
 
 class _Parser(argparse.ArgumentParser):
@@ -38,6 +40,9 @@ def main(argv: list[str] | None = None) -> int:
     except (InputError, ValueError) as error:
         print(f"trajbench {args.command}: error: {' '.join(str(error).split())}", file=sys.stderr)
         return BAD_INPUT
+    except EnvironmentFailure as error:
+        print(f"trajbench {args.command}: error: {' '.join(str(error).split())}", file=sys.stderr)
+        return ENVIRONMENT
     except KeyboardInterrupt:  # outside a sweep (which handles it itself): nothing to keep
         print(f"trajbench {args.command}: interrupted", file=sys.stderr)
         return INTERRUPTED
@@ -97,6 +102,17 @@ def build_parser() -> argparse.ArgumentParser:
                       help="timed runs per method (default 10)")
     perf.add_argument("--warmup", metavar="N", type=_non_negative_int,
                       help="untimed runs first (default 1)")
+    against = perf.add_argument_group(
+        "the planning-time gate", "--against REV times revision REV of the git checkout of the current "
+        "directory and that checkout's working tree side by side, alternating them in fresh processes over "
+        "several rounds (--repeats: timed samples per method, side and round, default 3), and exits 1 when "
+        "the lower end of the 95 %% interval of a method's new/old ratio is above the time factor")
+    against.add_argument("--against", metavar="REV", help="the revision to compare with (a hash, branch, tag, "
+                         "HEAD~1, ...)")
+    against.add_argument("--rounds", metavar="N", type=_bounded(int, 2, True, "an integer >= 2"),
+                         help="rounds, each with a fresh process per side (default 8)")
+    against.add_argument("--time-factor", metavar="F", type=_bounded(float, 1.0, True, "a number >= 1"),
+                         help="the limit on the lower end of the new/old interval (default 1.3)")
     scaling = perf.add_argument_group("speed-up with workers", "--scaling SUITE times whole sweeps of SUITE "
                                       "instead (--methods selects its method configs)")
     scaling.add_argument("--scaling", metavar="SUITE", help="a bundled suite or a .toml file: its wall time "
@@ -183,6 +199,10 @@ def _report(args, command: str) -> int:
 def _perf(args, command: str) -> int:
     if args.json is not None:
         _check_writable(args.json)
+    if args.against is not None:
+        return _against(args)
+    if args.rounds is not None or args.time_factor is not None:
+        raise InputError("--rounds and --time-factor belong to --against REV")
     if args.scaling is not None:
         return _scaling(args)
     from bench.perf.planning_time import format_perf, run_perf
@@ -192,6 +212,24 @@ def _perf(args, command: str) -> int:
     print(format_perf(result))
     _write_json(args.json, result)
     return OK
+
+
+def _against(args) -> int:
+    from bench.perf import side_by_side
+
+    if args.scaling is not None:
+        raise InputError("--against compares two revisions; --scaling times sweeps: one at a time")
+    def given(value, default):
+        return default if value is None else value
+
+    result = side_by_side.run_against(
+        args.against, methods=args.methods, rounds=given(args.rounds, side_by_side.ROUNDS),
+        repeats=given(args.repeats, side_by_side.REPEATS), warmup=given(args.warmup, side_by_side.WARMUP),
+        time_factor=given(args.time_factor, side_by_side.TIME_FACTOR),
+        progress=lambda text: print(f"trajbench perf --against: {text}", file=sys.stderr))
+    print(side_by_side.format_against(result))
+    _write_json(args.json, result)
+    return REGRESSION if result["regressions"] else OK
 
 
 def _scaling(args) -> int:

@@ -9,3 +9,10 @@ class InputError(ValueError):
     The message is complete and self-contained (it names the file and line, or the option);
     the command line prints it on one line and exits with code 2.
     """
+
+
+class EnvironmentFailure(RuntimeError):
+    """The environment failed, not the input: a tool missing (git), a disk full, a folder that
+    cannot be written, a process that died. The command line prints the message on one line and
+    exits with code 3.
+    """
