@@ -99,14 +99,16 @@ def build_parser() -> argparse.ArgumentParser:
     perf.add_argument("--json", metavar="FILE", type=Path, help="also write the figures to FILE (JSON)")
     perf.add_argument("--methods", metavar="A,B", type=_names, help="only these methods (default: all)")
     perf.add_argument("--repeats", metavar="N", type=_positive_int,
-                      help="timed runs per method (default 10)")
+                      help="timed runs per method (default 10; with --against, timed samples per method, "
+                           "side and round, default 3)")
     perf.add_argument("--warmup", metavar="N", type=_non_negative_int,
                       help="untimed runs first (default 1)")
     against = perf.add_argument_group(
         "the planning-time gate", "--against REV times revision REV of the git checkout of the current "
         "directory and that checkout's working tree side by side, alternating them in fresh processes over "
-        "several rounds (--repeats: timed samples per method, side and round, default 3), and exits 1 when "
-        "the lower end of the 95 %% interval of a method's new/old ratio is above the time factor")
+        "several rounds, prints per method "
+        "both medians, new/old and its 95 % interval, and exits 1 when the interval's lower end is above the "
+        "time factor (2 for a bad REV, 3 when git or the temporary worktree fails)")
     against.add_argument("--against", metavar="REV", help="the revision to compare with (a hash, branch, tag, "
                          "HEAD~1, ...)")
     against.add_argument("--rounds", metavar="N", type=_bounded(int, 2, True, "an integer >= 2"),

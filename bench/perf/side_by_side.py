@@ -18,13 +18,12 @@ from __future__ import annotations
 import json
 import os
 import select
-import signal
 import statistics
 import subprocess
 import sys
 import tempfile
 import time
-from contextlib import ExitStack, contextmanager
+from contextlib import ExitStack
 from pathlib import Path
 
 from bench.errors import EnvironmentFailure, InputError
@@ -33,6 +32,7 @@ from bench.perf.planning_time import machine_info
 from bench.perf.ratio_interval import RESAMPLES, SEED, paired_ratio
 from bench.perf.tasks import GATE_TASKS
 from bench.report import markdown as md
+from bench.sweep.runner import terminate_as_interrupt
 
 #: what a comparison's JSON file says it is, and the version of its layout
 AGAINST_KIND, AGAINST_FORMAT = "trajbench-perf-against", 1
@@ -125,23 +125,6 @@ class TimingProcess:
         return lines[-1] if lines else "no message"
 
 
-@contextmanager
-def _sigterm_as_interrupt():
-    """SIGTERM raises KeyboardInterrupt (as Ctrl-C does), so that the same clean-up runs."""
-    def interrupt(signum, frame):
-        raise KeyboardInterrupt
-
-    try:
-        previous = signal.signal(signal.SIGTERM, interrupt)
-    except ValueError:  # not the main thread: leave signals alone
-        yield
-        return
-    try:
-        yield
-    finally:
-        signal.signal(signal.SIGTERM, previous)
-
-
 def run_against(revision: str, folder: Path | None = None, methods: list[str] | None = None,
                 rounds: int = ROUNDS, repeats: int = REPEATS, warmup: int = WARMUP,
                 time_factor: float = TIME_FACTOR, progress=None) -> dict:
@@ -181,7 +164,7 @@ def run_against(revision: str, folder: Path | None = None, methods: list[str] | 
     specs = [task.spec() for task in GATE_TASKS]
     load_before = os.getloadavg()
     started = time.perf_counter()
-    with _sigterm_as_interrupt(), temporary_worktree(root, old.commit) as old_root:
+    with terminate_as_interrupt(), temporary_worktree(root, old.commit) as old_root:
         trees = {"old": (f"revision {old.name!r} ({old.commit[:10]})", old_root), "new": ("the working tree", root)}
         plan, times = None, {}
         for index in range(rounds):
@@ -272,7 +255,8 @@ def _side_figures(rounds: list[list[dict]]) -> dict:
 
 def _result(task: str, method: str, sides: tuple, times: dict, time_factor: float) -> dict:
     """One row: {task, method, old, new (figures or None), ratio, low, high, round_ratios,
-    verdict: regression | slower | faster | no change | new | removed | not timed}."""
+    verdict: regression (the interval above ``time_factor``) | faster (below its inverse) | ok |
+    new | removed | not timed (no round with a time on both sides)}."""
     figures = {side: _side_figures(times[side]) if side in times else None for side in SIDES}
     row = {"task": task, "method": method, **figures, "ratio": None, "low": None, "high": None,
            "round_ratios": None}
@@ -286,8 +270,8 @@ def _result(task: str, method: str, sides: tuple, times: dict, time_factor: floa
         return row
     interval = paired_ratio(*zip(*pairs), confidence=CONFIDENCE)
     row.update(ratio=interval.ratio, low=interval.low, high=interval.high, round_ratios=list(interval.round_ratios))
-    row["verdict"] = ("regression" if interval.low > time_factor else "slower" if interval.low > 1 else
-                      "faster" if interval.high < 1 else "no change")
+    row["verdict"] = ("regression" if interval.low > time_factor else
+                      "faster" if interval.high < 1 / time_factor else "ok")
     return row
 
 

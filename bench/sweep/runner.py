@@ -130,7 +130,7 @@ def run_sweep(suite: Suite, out_dir: Path, *, seeds: int | None = None, resume: 
         metadata = sweep_metadata(suite, seeds, bounds, command, executor=executor, workers=workers,
                                   address=address, time_limit_s=time_limit_s)
         try:
-            with _terminate_as_interrupt(), _make_executor(executor, workers, time_limit_s, registry, address) as pool:
+            with terminate_as_interrupt(), _make_executor(executor, workers, time_limit_s, registry, address) as pool:
                 if overwrite:
                     _discard_results(out_dir)
                 _remove_temporaries(out_dir)
@@ -291,8 +291,9 @@ def _executor_text(pool, runs: int) -> str:
 
 
 @contextmanager
-def _terminate_as_interrupt():
-    """Within the block, SIGTERM stops the sweep like Ctrl-C (finished runs are kept)."""
+def terminate_as_interrupt():
+    """Within the block, SIGTERM raises KeyboardInterrupt, as Ctrl-C does, so that the same
+    clean-up runs (a sweep keeps its finished runs)."""
     def interrupt(signum, frame):
         raise KeyboardInterrupt
 

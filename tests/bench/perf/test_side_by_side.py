@@ -135,17 +135,25 @@ def test_a_50_ms_sleep_is_caught_and_named_a_comment_passes(repo, tmp_path):
     assert worktrees(repo) == 1 and not any((tmp_path / "tmp").iterdir())
 
 
-def test_new_and_removed_methods_are_reported(repo, tmp_path):
-    commit(repo, "poly3 out, a twin of ruckig in", {
+def test_new_removed_and_failing_methods_are_reported(repo, tmp_path):
+    broken = ("def _broken(self, problem, seed=0):\n    raise RuntimeError('broken on purpose')\n\n\n"
+              "QuinticPlanner.plan = _broken\n")
+    commit(repo, "poly3 out, a twin of ruckig in, poly5 broken", {
         "methods/__init__.py": lambda text: without(text, "    CubicPlanner.name: CubicPlanner,\n")
-        + 'REGISTRY["ruckig-twin"] = RuckigPlanner\n',
+        + 'REGISTRY["ruckig-twin"] = RuckigPlanner\n' + broken,
         "bench/suites/paper.toml": lambda text: without(text, '[[methods]]\nname = "poly3"')})
-    done = perf_against(repo, "HEAD~1", "--methods", "ruckig-twin,poly3", "--rounds", 2, "--repeats", 1,
-                        tmp=tmp_path / "tmp")
+    done = perf_against(repo, "HEAD~1", "--methods", "ruckig-twin,poly3,poly5", "--rounds", 2, "--repeats", 1,
+                        "--json", tmp_path / "result.json", tmp=tmp_path / "tmp")
     assert done.returncode == 0, done.stdout + done.stderr
     rows = {line.split("|")[2].strip(): line for line in done.stdout.splitlines() if line.startswith("| paper/")}
     assert rows["ruckig-twin"].rstrip(" |").endswith("new") and rows["poly3"].rstrip(" |").endswith("removed")
     assert "| — |" in rows["ruckig-twin"] and "| — |" in rows["poly3"]  # no old time, no new time
+    assert rows["poly5"].rstrip(" |").endswith("not timed")
+    assert ("note: poly5 on paper/table4: 2 of 2 new plans did not return ok (RuntimeError: broken on purpose)"
+            in done.stdout)
+    poly5 = next(row for row in json.loads((tmp_path / "result.json").read_text())["results"]
+                 if row["method"] == "poly5")
+    assert poly5["new"]["median_s"] is None and poly5["old"]["failed"] == 0 and poly5["ratio"] is None
 
 
 def test_an_interrupted_comparison_removes_its_worktree(repo, tmp_path):
