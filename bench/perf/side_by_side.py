@@ -5,12 +5,11 @@ REV is checked out into a temporary git worktree (:mod:`bench.perf.git_revision`
 starts one fresh timing process per side (:mod:`bench.perf.timing_worker`, each importing its
 own tree's ``robots`` and ``methods`` with the same installed packages) and, task by task and
 method by method, alternates the sides (old-new, new-old, ...) over ``warmup`` untimed plans,
-then ``repeats`` timed samples each (a sample repeats the plan for
-:data:`SAMPLE_S`, at least once). Per round and side the median time per plan is kept; the
-ratio and its interval come from the paired rounds
-(:mod:`bench.perf.ratio_interval`). A method is a regression when the interval's lower end is
-above ``time_factor``. Methods (or tasks) that only one side has are timed on that side and
-reported as new or removed.
+then ``repeats`` timed samples each (a sample repeats the plan for :data:`SAMPLE_S`, at least
+once). Per round and side the median time per plan is kept; the ratio and its interval come
+from the paired rounds (:mod:`bench.perf.ratio_interval`). A method is a regression when the
+interval's lower end is above ``time_factor``. Methods (or tasks) that only one side has are
+timed on that side and reported as new or removed. Why, and what it measured: ``docs/perf.md``.
 """
 
 from __future__ import annotations
@@ -198,7 +197,7 @@ def run_against(revision: str, folder: Path | None = None, methods: list[str] | 
 
 def _plan(answers: dict, specs: list[dict], chosen: list[str] | None) -> dict:
     """What to time: {tasks: [{label, old, new}] (None or why that side cannot state the task),
-    pairs: [(task, method, sides that have both)]}.
+    pairs: [(task, method, the sides that have the method and can state the task)]}.
 
     Raises
     ------
