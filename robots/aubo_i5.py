@@ -110,8 +110,17 @@ def dh_inertials() -> tuple[Inertial, ...]:
     return (base,) + tuple(inertial.transformed(X) for inertial, X in zip(links, to_dh, strict=True))
 
 
+#: where each limit comes from
+SOURCES = {
+    "position": "+-175 deg, the range of the standard AUBO-i5 (+-360 deg variants exist)",
+    "velocity": "the paper's Table 2 (150 / 180 deg/s, as AUBO's data sheet)",
+    "acceleration": "the paper's Table 2",
+    "jerk": "the paper's Table 2",
+    "torque": "AUBO's i5 description file (effort 133 / 13.5 N m)",
+}
+
+
 def build() -> Robot:
-    """The AUBO-i5 model used throughout trajbench."""
-    return Robot(
-        name="aubo_i5", dh=DH, limits=LIMITS, controller_sign=CONTROLLER_SIGN, inertials=dh_inertials()
-    )
+    """The AUBO-i5 model used throughout trajbench: the paper's DH frames, AUBO's inertials."""
+    return Robot(name="aubo_i5", chain=DH.serial_chain(dh_inertials()), limits=LIMITS,
+                 controller_sign=CONTROLLER_SIGN, dh=DH, sources=SOURCES)

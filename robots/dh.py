@@ -1,4 +1,4 @@
-"""Forward kinematics from a modified (Craig) Denavit-Hartenberg table."""
+"""A modified (Craig) Denavit-Hartenberg table, its frames, and the serial chain it describes."""
 
 from __future__ import annotations
 
@@ -6,6 +6,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from robots.chain import Joint, SerialChain
+from robots.inertial import Inertial
 from robots.transforms import chain
 
 
@@ -74,3 +76,25 @@ class DHTable:
         (N, dof, 4, 4), entry j is frame j+1 in the base frame.
         """
         return chain(self.link_transforms(q))
+
+    def serial_chain(self, inertials: tuple[Inertial, ...], base_link: str = "base_link",
+                     flange_link: str = "flange") -> SerialChain:
+        """The chain of this table: link ``link{j}``'s frame is DH frame j, joint ``joint{j}``
+        turns it about its z axis.
+
+        Joint j's origin is DH link j's transform at zero angle, ``Rot(x, alpha_{j-1})
+        Trans(x, a_{j-1}) Rot(z, theta_offset_j) Trans(z, d_j)`` (``Rot(z, q)`` commutes with
+        ``Trans(z, d)``, so ``origin_j Rot(z, q_j)`` is the DH transform); the flange is DH frame
+        ``dof``.
+
+        Parameters
+        ----------
+        inertials : dof + 1 Inertial: the base link, then link j in DH frame j
+        base_link, flange_link : names of the base and flange links
+        """
+        if len(inertials) != self.dof + 1:
+            raise ValueError(f"inertials: expected {self.dof + 1} (base and each link), got {len(inertials)}")
+        origins = self.link_transforms(np.zeros((1, self.dof)))[0]
+        joints = tuple(Joint(f"joint{j + 1}", f"link{j + 1}", origin, (0.0, 0.0, 1.0), inertial)
+                       for j, (origin, inertial) in enumerate(zip(origins, inertials[1:])))
+        return SerialChain(base_link, joints, flange_link, np.eye(4), inertials[0])

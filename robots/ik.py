@@ -108,7 +108,7 @@ def solve(dh: DHTable, limits: Limits, T, wrist_singular_q6: float = 0.0) -> IKR
     narrower than 2 pi
     """
     check_ur_like(dh)
-    pose = _checked_pose(T)
+    pose = checked_pose(T)
     # Undo the base part Rot(x, alpha_0) Trans(x, a_0) of link 1: then T = Rot(z, t1) Trans(z, d1) ...
     T = invert(rot_x(dh.alpha[0]) @ translation([dh.a[0], 0.0, 0.0])) @ pose
     d1, d5, d6 = dh.d[0], dh.d[4], dh.d[5]
@@ -201,7 +201,7 @@ def nearest(solutions: np.ndarray, q_ref) -> np.ndarray | None:
     return solutions[np.argmin(np.linalg.norm(solutions - np.asarray(q_ref, dtype=float), axis=1))]
 
 
-def _checked_pose(T) -> np.ndarray:
+def checked_pose(T) -> np.ndarray:
     T = np.asarray(T, dtype=float)
     if T.shape != (4, 4) or not np.all(np.isfinite(T)):
         raise ValueError(f"T: expected a finite (4, 4) homogeneous transform, got shape {T.shape}")

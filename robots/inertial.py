@@ -50,3 +50,27 @@ class Inertial:
         R = X[:3, :3]
         return Inertial(mass=self.mass, com=R @ self.com + X[:3, 3], inertia=R @ self.inertia @ R.T)
 
+
+
+def combine(inertials) -> Inertial:
+    """The mass properties of rigidly joined bodies, all described in one frame.
+
+    Parameters
+    ----------
+    inertials : iterable of Inertial, in the same frame
+
+    Returns
+    -------
+    Inertial, total mass, common centre of mass, and the inertia about it (parallel-axis
+    theorem); mass 0 with a zero centre of mass and inertia when every mass is 0
+    """
+    inertials = list(inertials)
+    mass = sum(inertial.mass for inertial in inertials)
+    if mass <= 0.0:
+        return Inertial(0.0, np.zeros(3), np.zeros((3, 3)))
+    com = sum(inertial.mass * inertial.com for inertial in inertials) / mass
+    inertia = np.zeros((3, 3))
+    for inertial in inertials:
+        offset = inertial.com - com
+        inertia += inertial.inertia + inertial.mass * (offset @ offset * np.eye(3) - np.outer(offset, offset))
+    return Inertial(mass, com, inertia)

@@ -2,16 +2,15 @@
 
 from __future__ import annotations
 
-from robots.urdf import BASE_LINK
 
-
-def build_plant(urdf: str, base_link: str = BASE_LINK):
+def build_plant(urdf: str, base_link: str):
     """A new, finalized, continuous-time MultibodyPlant with ``base_link`` welded to the world.
 
     Parameters
     ----------
     urdf : str, a URDF document with one model
-    base_link : name of the link to weld to the world frame at identity
+    base_link : name of the link to weld to the world frame at identity (a link named
+        ``world`` is Drake's world already)
 
     Returns
     -------
@@ -22,6 +21,7 @@ def build_plant(urdf: str, base_link: str = BASE_LINK):
 
     plant = MultibodyPlant(time_step=0.0)
     Parser(plant).AddModelsFromString(urdf, "urdf")
-    plant.WeldFrames(plant.world_frame(), plant.GetFrameByName(base_link))
+    if base_link != "world":
+        plant.WeldFrames(plant.world_frame(), plant.GetFrameByName(base_link))
     plant.Finalize()
     return plant

@@ -1,4 +1,4 @@
-"""The robot model: kinematic table, limits, forward and inverse kinematics, URDF, Drake plant."""
+"""The robot model: serial chain, limits, forward and inverse kinematics, URDF, Drake plant."""
 
 from __future__ import annotations
 
@@ -6,12 +6,14 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from robots import ik, numeric_ik
+from robots.chain import SerialChain
 from robots.dh import DHTable
-from robots.ik import IKResult, nearest, solve
-from robots.inertial import Inertial
+from robots.ik import IKResult
 from robots.limits import Limits
 from robots.plant import build_plant
-from robots.urdf import FLANGE_LINK, build_urdf
+from robots.urdf import build_urdf
+from robots.urdf_reader import model_urdf
 
 
 @dataclass(frozen=True)
@@ -21,22 +23,35 @@ class Robot:
     Attributes
     ----------
     name : str
-    dh : DHTable, the kinematics (modified DH)
+    chain : SerialChain, the kinematics and the mass properties (joint origins, axes, inertials)
     limits : Limits
     controller_sign : (dof,) +-1, joint direction of the vendor's controller relative to the
-        DH convention (``q_controller = controller_sign * q``)
-    inertials : () or dof + 1 Inertial: the base link, then link j in DH frame j
+        model's (``q_controller = controller_sign * q``); default all +1
+    dh : the modified-DH table when the arm has one of the UR-like geometry: then ``ik`` is
+        closed form, else numeric (Drake)
+    source_urdf : the text of the URDF file the chain was read from (None: the URDF is written
+        from the chain)
+    sources : limit name -> where its numbers come from (for reports)
+    assumed : names of the limits that are assumptions, not published by the vendor
     """
 
     name: str
-    dh: DHTable
+    chain: SerialChain
     limits: Limits
-    controller_sign: np.ndarray
-    inertials: tuple[Inertial, ...] = field(default=(), repr=False)
+    controller_sign: np.ndarray | None = None
+    dh: DHTable | None = field(default=None, repr=False)
+    source_urdf: str | None = field(default=None, repr=False)
+    sources: dict = field(default_factory=dict, repr=False)
+    assumed: tuple = ()
+
+    def __post_init__(self):
+        sign = np.ones(self.chain.dof) if self.controller_sign is None else np.array(self.controller_sign, dtype=float)
+        sign.setflags(write=False)
+        object.__setattr__(self, "controller_sign", sign)
 
     @property
     def dof(self) -> int:
-        return self.dh.dof
+        return self.chain.dof
 
     def fk(self, q) -> np.ndarray:
         """Base-to-flange transform.
@@ -50,13 +65,11 @@ class Robot:
         (4, 4) or (N, 4, 4), translation in m
         """
         q = np.asarray(q, dtype=float)
-        single = q.ndim == 1
-        frames = self.dh.frames(np.atleast_2d(q))
-        flange = frames[:, -1]
-        return flange[0] if single else flange
+        flange = self.chain.fk(np.atleast_2d(q))
+        return flange[0] if q.ndim == 1 else flange
 
     def ik(self, T) -> np.ndarray:
-        """Every closed-form inverse-kinematics solution inside the joint range.
+        """Inverse-kinematics solutions inside the joint range.
 
         Parameters
         ----------
@@ -64,9 +77,9 @@ class Robot:
 
         Returns
         -------
-        (n, dof) rad, up to 8 rows (shoulder, wrist, elbow branches), each inside the joint
-        range (a joint value is tried as q + 2 pi k); n = 0 when the pose is out of reach. See
-        :meth:`ik_report` for why, and whether the pose is singular.
+        (n, dof) rad; n = 0 when the pose is out of reach. Closed form (every branch, up to 8)
+        for a UR-like DH arm, else the distinct solutions numeric IK found from seeded starts
+        (:mod:`robots.numeric_ik`). See :meth:`ik_report` for why a set is special.
         """
         return self.ik_report(T).solutions
 
@@ -76,19 +89,24 @@ class Robot:
         Parameters
         ----------
         T : (4, 4) base-to-flange pose, translation in m
-        wrist_singular_q6 : rad, q6 to use where sin q5 is numerically 0 (there only
-            q2 + q3 + q4 + q6 is determined), or the nearest value for which the elbow reaches
+        wrist_singular_q6 : rad, closed form only: q6 to use where sin q5 is numerically 0
+            (there only q2 + q3 + q4 + q6 is determined), or the nearest value for which the
+            elbow reaches
 
         Returns
         -------
         IKResult (``solutions``, ``singular``, ``reason``, ``residual``)
         """
-        return solve(self.dh, self.limits, T, wrist_singular_q6=wrist_singular_q6)
+        if self.dh is None:
+            return numeric_ik.solve(self, T)
+        return ik.solve(self.dh, self.limits, T, wrist_singular_q6=wrist_singular_q6)
 
     def ik_nearest(self, T, q_ref) -> np.ndarray:
         """The inverse-kinematics solution closest to ``q_ref`` (Euclidean distance in rad).
 
-        At a wrist singularity q6 is kept at ``q_ref[5]`` (where the elbow reaches).
+        Closed form: the nearest branch (at a wrist singularity q6 is kept at ``q_ref[5]``, where
+        the elbow reaches). Numeric: the nearest of the local solutions from ``q_ref`` and the
+        seeded starts, each minimising the distance to ``q_ref``.
 
         Parameters
         ----------
@@ -105,29 +123,36 @@ class Robot:
             when the pose has no solution in the joint range (the message says why).
         """
         q_ref = np.asarray(q_ref, dtype=float)
-        report = self.ik_report(T, wrist_singular_q6=float(q_ref[-1]))
-        best = nearest(report.solutions, q_ref)
+        if self.dh is None:
+            report = numeric_ik.solve(self, T, q_ref)
+        else:
+            report = self.ik_report(T, wrist_singular_q6=float(q_ref[-1]))
+        best = ik.nearest(report.solutions, q_ref)
         if best is None:
             raise ValueError(f"no inverse-kinematics solution: {report.reason}")
         return best
 
     def urdf(self) -> str:
-        """URDF of this model: links ``base_link``, ``link1``.. (DH frames), a ``flange`` frame."""
-        return build_urdf(self.name, self.dh, self.limits, self.inertials)
+        """The URDF Drake builds :meth:`plant` from: written from the chain, or the source URDF's
+        base subtree with the model's choices (:func:`robots.urdf_reader.model_urdf`)."""
+        if self.source_urdf is None:
+            return build_urdf(self.name, self.chain, self.limits)
+        return model_urdf(self.source_urdf, self.chain, self.limits)
 
     def plant(self):
         """A new finalized Drake ``MultibodyPlant`` of :meth:`urdf`, base welded to the world.
 
-        Every call builds a fresh plant (about 3 ms, plus some 0.3 s for the first import of
+        Every call builds a fresh plant (a few ms, plus some 0.3 s for the first import of
         pydrake), so the caller owns it and may, for instance, hand it to a ``DiagramBuilder``.
-        Its positions are the DH joints in order (rad), one actuator per joint.
+        Its positions are the chain's joints in order (rad), one actuator per joint where the
+        torque limits are known.
         """
-        return build_plant(self.urdf())
+        return build_plant(self.urdf(), self.chain.base_link)
 
     @property
     def flange_frame_name(self) -> str:
         """Name of the flange frame in :meth:`urdf` and :meth:`plant`."""
-        return FLANGE_LINK
+        return self.chain.flange_link
 
     def to_controller(self, q) -> np.ndarray:
         """Joint angles in the vendor controller's convention, same shape as ``q`` (rad)."""

@@ -85,7 +85,7 @@ def test_drake_limits_are_the_models(robot, plant):
 
 
 def test_drake_bodies_carry_the_models_inertials(robot, plant):
-    for j, inertial in enumerate(robot.inertials):
+    for j, inertial in enumerate(robot.chain.inertials):
         body = plant.GetBodyByName("base_link" if j == 0 else f"link{j}")
         spatial = body.default_spatial_inertia()
         assert spatial.get_mass() == pytest.approx(inertial.mass, abs=1e-15)
@@ -101,15 +101,15 @@ def test_drake_dynamics_agree_with_the_numpy_model(
     context = plant.CreateDefaultContext()
     for q in random_configurations(10, seed=2):
         plant.SetPositions(context, q)
-        frames = np.concatenate([np.eye(4)[None], robot.dh.frames(q[None])[0]])
-        _, com, _ = composite_inertial(robot.inertials, frames)
+        frames = np.concatenate([np.eye(4)[None], robot.chain.frames(q[None])[0]])
+        _, com, _ = composite_inertial(robot.chain.inertials, frames)
         np.testing.assert_allclose(plant.CalcCenterOfMassPositionInWorld(context), com, atol=1e-12)
         mass_matrix = plant.CalcMassMatrix(context)
         # joint 1 turns the arm about the base z axis through the origin
-        _, _, arm_inertia = composite_inertial(robot.inertials[1:], frames[1:])
+        _, _, arm_inertia = composite_inertial(robot.chain.inertials[1:], frames[1:])
         assert mass_matrix[0, 0] == pytest.approx(arm_inertia[2, 2], abs=1e-12)
         # joint 6 turns link 6 about its own z axis
-        _, _, link6 = composite_inertial(robot.inertials[-1:], np.eye(4)[None])
+        _, _, link6 = composite_inertial(robot.chain.inertials[-1:], np.eye(4)[None])
         assert mass_matrix[5, 5] == pytest.approx(link6[2, 2], abs=1e-15)
 
 

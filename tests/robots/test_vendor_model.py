@@ -68,5 +68,5 @@ def test_mass_properties_agree_between_the_two_descriptions(
 
 
 def test_model_carries_every_link_of_the_table(robot):
-    masses = [inertial.mass for inertial in robot.inertials]
+    masses = [inertial.mass for inertial in robot.chain.inertials]
     assert masses == [1.53902, 4.848581, 10.836261, 2.849168, 1.628022, 1.628022, 0.1978]
