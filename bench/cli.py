@@ -98,6 +98,9 @@ def build_parser() -> argparse.ArgumentParser:
                                             "the same process so machines compare as ratios."))
     perf.add_argument("--json", metavar="FILE", type=Path, help="also write the figures to FILE (JSON)")
     perf.add_argument("--methods", metavar="A,B", type=_names, help="only these methods (default: all)")
+    perf.add_argument("--robot", metavar="R1,R2", type=_names,
+                      help="time each method on the first task of each robot in the robots suite instead "
+                           "(e.g. aubo_i5,panda,ur5), the robots taking turns; with the time per evaluation")
     perf.add_argument("--repeats", metavar="N", type=_positive_int,
                       help="timed runs per method (default 10; with --against, timed samples per method, "
                            "side and round, default 3)")
@@ -210,7 +213,7 @@ def _perf(args, command: str) -> int:
     from bench.perf.planning_time import format_perf, run_perf
 
     result = run_perf(methods=args.methods, repeats=10 if args.repeats is None else args.repeats,
-                      warmup=1 if args.warmup is None else args.warmup)
+                      warmup=1 if args.warmup is None else args.warmup, robot_names=args.robot)
     print(format_perf(result))
     _write_json(args.json, result)
     return OK
@@ -238,9 +241,9 @@ def _scaling(args) -> int:
     from bench.perf.scaling import format_scaling, run_scaling
     from bench.sweep.suite import load_suite
 
-    if args.repeats is not None or args.warmup is not None:
-        raise InputError("--repeats and --warmup time single plans; --scaling times whole sweeps once per "
-                         "worker count")
+    if args.repeats is not None or args.warmup is not None or args.robot is not None:
+        raise InputError("--repeats, --warmup and --robot time single plans; --scaling times whole sweeps once "
+                         "per worker count")
     suite = load_suite(args.scaling)
     if args.methods:
         suite = suite.select_methods(args.methods)

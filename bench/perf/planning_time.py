@@ -1,5 +1,10 @@
 """``trajbench perf``: planning time of every method on the paper's task, with a calibration.
 
+With ``robots`` (``--robot``) each method plans instead the first task of each named robot in
+the bundled ``robots`` suite, the robots taking turns run by run (so a ratio between robots
+sees the same machine load); methods that count their fitness evaluations also get the time
+per evaluation and its ratio to the first robot's.
+
 Each method plans the paper's task ``warmup`` times (not measured: imports, caches, one-time
 builds such as the NLP's CasADi function), then ``repeats`` times (measured). Reported per
 method: median / min / max of the wall time of ``plan``, measured by the harness (what
@@ -20,8 +25,9 @@ import numpy as np
 from bench.report import markdown as md
 from bench.perf.calibration import calibration_times, timed
 from bench.errors import InputError
-from bench.perf.tasks import PAPER_TASK
+from bench.perf.tasks import PAPER_TASK, PerfTask
 from bench.sweep.metadata import cpu_description, git_state
+from bench.sweep.suite import load_suite
 
 #: what a perf JSON file says it is
 PERF_KIND = "trajbench-perf"
@@ -31,6 +37,8 @@ PERF_FORMAT = 2
 PERF_SUITE, PERF_TASK = PAPER_TASK.suite, PAPER_TASK.task
 #: calibration repeats before and after the methods
 CALIBRATION_REPEATS = 5
+#: the suite whose first task of each robot is that robot's perf task (``--robot``)
+ROBOTS_PERF_SUITE = "robots"
 
 
 def paper_problem():
@@ -38,14 +46,36 @@ def paper_problem():
     return PAPER_TASK.problem()
 
 
-def run_perf(methods: list[str] | None = None, repeats: int = 10, warmup: int = 1) -> dict:
-    """Time the planners on the paper's task.
+def robot_problems(names: list[str]) -> dict:
+    """Robot name -> (task name, Problem) of its perf task: the first of its tasks in the bundled
+    ``robots`` suite.
+
+    Raises
+    ------
+    InputError
+        for a robot without a task there.
+    """
+    suite = load_suite(ROBOTS_PERF_SUITE)
+    problems = {}
+    for name in names:
+        task = next((task for task in suite.tasks if task.robot == name), None)
+        if task is None:
+            raise InputError(f"--robot {name}: no task of it in the {ROBOTS_PERF_SUITE!r} suite "
+                             f"(its robots: {', '.join(suite.robots)})")
+        problems[name] = (task.name, PerfTask(ROBOTS_PERF_SUITE, task.name).problem())
+    return problems
+
+
+def run_perf(methods: list[str] | None = None, repeats: int = 10, warmup: int = 1,
+             robot_names: list[str] | None = None) -> dict:
+    """Time the planners on the paper's task, or on one task of each robot of ``robot_names``.
 
     Parameters
     ----------
     methods : registered method names (default: every one in ``methods.REGISTRY``)
-    repeats : measured runs per method, >= 1
+    repeats : measured runs per method (and robot), >= 1
     warmup : unmeasured runs before them, >= 0
+    robot_names : None (the paper's task), or robots of the ``robots`` suite
 
     Returns
     -------
@@ -53,12 +83,15 @@ def run_perf(methods: list[str] | None = None, repeats: int = 10, warmup: int = 
     commit of the timed code, and whether its files, ``reports/`` aside, differ from it; None
     outside a git checkout), ``repeats``, ``warmup``, ``calibration_s`` (median of the
     calibration workload), ``calibration`` (its runs before and after), ``machine``, and
-    ``methods`` {name: figures, see :func:`measure`}
+    ``methods`` {name: figures, see :func:`measure`}; with ``robot_names`` the ``methods``
+    keys are ``name@robot``, each entry has its ``robot`` and ``task``, ``task`` is None and
+    ``robots`` lists them, and ``per_evaluation_ratio`` {name: {robot: time per evaluation /
+    the first robot's}} covers the methods that count evaluations
 
     Raises
     ------
     InputError
-        for an unknown method or a repeat count out of range.
+        for an unknown method or robot, or a repeat count out of range.
     """
     from methods import REGISTRY
 
@@ -69,19 +102,29 @@ def run_perf(methods: list[str] | None = None, repeats: int = 10, warmup: int = 
     unknown = [name for name in names if name not in REGISTRY]
     if unknown:
         raise InputError(f"unknown method(s) {', '.join(unknown)}; registered: {', '.join(REGISTRY)}")
-    problem = paper_problem()
+    if robot_names is None:
+        problems = {None: (PERF_TASK, paper_problem())}
+    else:
+        problems = robot_problems(list(dict.fromkeys(robot_names)))
     before = calibration_times(CALIBRATION_REPEATS)
-    figures = {name: measure(REGISTRY[name](), problem, repeats, warmup) for name in names}
+    figures = {}
+    for name in names:
+        entries = measure_each(REGISTRY[name](), [problem for _, problem in problems.values()], repeats, warmup)
+        for (robot, (task, _)), entry in zip(problems.items(), entries):
+            if robot is None:
+                figures[name] = entry
+            else:
+                figures[f"{name}@{robot}"] = {"robot": robot, "task": task, **entry}
     after = calibration_times(CALIBRATION_REPEATS)
     calibration = statistics.median(before + after)
     commit, dirty = git_state(ignore=("reports",))
     for entry in figures.values():
         if entry["planning_time_s"] is not None:
             entry["ratio_to_calibration"] = entry["planning_time_s"]["median"] / calibration
-    return {
+    result = {
         "kind": PERF_KIND,
         "format": PERF_FORMAT,
-        "task": {"suite": PERF_SUITE, "name": PERF_TASK},
+        "task": {"suite": PERF_SUITE, "name": PERF_TASK} if robot_names is None else None,
         "git_commit": commit,
         "git_dirty": dirty,
         "repeats": repeats,
@@ -92,10 +135,30 @@ def run_perf(methods: list[str] | None = None, repeats: int = 10, warmup: int = 
         "machine": machine_info(),
         "methods": figures,
     }
+    if robot_names is not None:
+        result["robots"] = list(problems)
+        result["per_evaluation_ratio"] = per_evaluation_ratios(figures, names, list(problems))
+    return result
+
+
+def per_evaluation_ratios(figures: dict, names: list[str], robot_names: list[str]) -> dict:
+    """{method: {robot: its time per evaluation / the first robot's}} for the methods that count
+    evaluations on every robot."""
+    ratios = {}
+    for name in names:
+        per_evaluation = [figures[f"{name}@{robot}"].get("per_evaluation_s") for robot in robot_names]
+        if all(per_evaluation):
+            ratios[name] = {robot: value / per_evaluation[0] for robot, value in zip(robot_names, per_evaluation)}
+    return ratios
 
 
 def measure(planner, problem, repeats: int, warmup: int) -> dict:
-    """Planning-time figures of one planner.
+    """Planning-time figures of one planner on one problem (see :func:`measure_each`)."""
+    return measure_each(planner, [problem], repeats, warmup)[0]
+
+
+def measure_each(planner, problems: list, repeats: int, warmup: int) -> list[dict]:
+    """Planning-time figures of one planner on each problem, the problems taking turns call by call.
 
     Returns
     -------
@@ -103,17 +166,24 @@ def measure(planner, problem, repeats: int, warmup: int) -> dict:
     raised); ``planning_time_s`` (wall time of ``plan``, measured here, s) and
     ``method_planning_time_s`` (the method's own ``Plan.planning_time_s``, s) {median, min,
     max} over the measured runs that returned a plan (None if none did); ``first_call``
-    {planning_time_s, method_planning_time_s, stats_time_s} of the very first call; ``stats_time_s`` {stats key: median} for the numeric stats whose
-    key ends in ``_time_s``; ``ratio_to_calibration`` (filled by :func:`run_perf`); ``error``
-    (the first exception text, or None)
+    {planning_time_s, method_planning_time_s, stats_time_s} of the very first call;
+    ``stats_time_s`` {stats key: median} for the numeric stats whose key ends in ``_time_s``;
+    ``per_evaluation_s`` (median wall time / ``stats["evaluations"]``, where the method counts
+    them, else None); ``ratio_to_calibration`` (filled by :func:`run_perf`); ``error`` (the
+    first exception text, or None); one dict per problem
     """
-    calls, error = [], None
+    calls, errors = [[] for _ in problems], [None] * len(problems)
     for _ in range(warmup + repeats):
-        try:
-            calls.append(timed(lambda: planner.plan(problem, seed=0)))
-        except Exception as exc:  # a planner that raises is reported, not fatal to the benchmark
-            error = error or f"{type(exc).__name__}: {exc}"
-            calls.append((None, None))
+        for k, problem in enumerate(problems):
+            try:
+                calls[k].append(timed(lambda: planner.plan(problem, seed=0)))
+            except Exception as exc:  # a planner that raises is reported, not fatal to the benchmark
+                errors[k] = errors[k] or f"{type(exc).__name__}: {exc}"
+                calls[k].append((None, None))
+    return [_figures(planner, runs, repeats, warmup, error) for runs, error in zip(calls, errors)]
+
+
+def _figures(planner, calls: list, repeats: int, warmup: int, error: str | None) -> dict:
     measured = calls[warmup:]
     plans = [(plan, wall) for plan, wall in measured if plan is not None]
     first_plan, first_wall = calls[0]
@@ -127,9 +197,18 @@ def measure(planner, problem, repeats: int, warmup: int) -> dict:
             "planning_time_s": first_wall, "method_planning_time_s": first_plan.planning_time_s,
             "stats_time_s": _stats_times(first_plan.stats)},
         "stats_time_s": _median_stats_times([plan.stats for plan, _ in plans]),
+        "per_evaluation_s": _per_evaluation(plans),
         "ratio_to_calibration": None,
         "error": error,
     }
+
+
+def _per_evaluation(plans: list) -> float | None:
+    """Median of wall time / fitness evaluations over the plans, where every plan counts them."""
+    counts = [(plan.stats or {}).get("evaluations") for plan, _ in plans]
+    if not plans or not all(isinstance(c, (int, float)) and not isinstance(c, bool) and c > 0 for c in counts):
+        return None
+    return statistics.median(wall / count for (_, wall), count in zip(plans, counts))
 
 
 def _spread(values: list[float]) -> dict | None:
@@ -158,8 +237,12 @@ def machine_info() -> dict:
 def format_perf(result: dict) -> str:
     """A terminal table of :func:`run_perf`'s result."""
     machine = result["machine"]
-    lines = [f"trajbench perf: task {result['task']['name']}, {result['repeats']} runs per method after "
-             f"{result['warmup']} warm-up",
+    if result.get("robots"):
+        tasks = ", ".join(sorted({f"{entry['task']} ({entry['robot']})" for entry in result["methods"].values()}))
+        subject = f"tasks {tasks}, the robots taking turns"
+    else:
+        subject = f"task {result['task']['name']}"
+    lines = [f"trajbench perf: {subject}, {result['repeats']} runs per method after {result['warmup']} warm-up",
              f"machine: {machine['cpu']}, Python {machine['python']}, NumPy {machine['numpy']}",
              f"calibration workload: {md.elapsed(result['calibration_s'])} (median; before "
              f"{md.elapsed(result['calibration']['before_s'])}, after {md.elapsed(result['calibration']['after_s'])})",
@@ -176,7 +259,12 @@ def format_perf(result: dict) -> str:
                      md.elapsed(claimed["median"]) if claimed else "—",
                      f"{entry['ratio_to_calibration']:.4g}" if entry["ratio_to_calibration"] is not None else "—",
                      md.elapsed(first["planning_time_s"]) if first else "—",
+                     md.elapsed(entry.get("per_evaluation_s")),
                      stats or ""])
     lines.append(md.table(["method", "median", "min", "max", "method's own (median)", "x calibration",
-                           "first call", "stats (median)"], rows, "lrrrrrrl"))
+                           "first call", "per evaluation", "stats (median)"], rows, "lrrrrrrrl"))
+    for name, ratios in (result.get("per_evaluation_ratio") or {}).items():
+        first = next(iter(ratios))
+        lines.append(f"{name}: time per evaluation / {first}'s: "
+                     + ", ".join(f"{robot} {ratio:.3f}" for robot, ratio in ratios.items() if robot != first))
     return "\n".join(lines)

@@ -38,17 +38,17 @@ class PerfTask:
         return suite, next(task for task in suite.tasks if task.name == self.task)
 
     def problem(self):
-        """The task as a :class:`methods.Problem` of this code."""
-        suite, task = self._suite_task()
-        return task.problem(robots.load(suite.robot))
+        """The task as a :class:`methods.Problem` of this code, on the task's robot."""
+        _, task = self._suite_task()
+        return task.problem(robots.load(task.robot))
 
     def spec(self) -> dict:
         """JSON-safe {label, robot, problem}: ``methods.Problem(robots.load(robot), **problem)``
         rebuilds the task in any revision that takes these keywords."""
-        suite, task = self._suite_task()
+        _, task = self._suite_task()
         keywords = task.to_dict()
-        del keywords["name"]
-        return {"label": self.label, "robot": suite.robot, "problem": keywords}
+        del keywords["name"], keywords["robot"]
+        return {"label": self.label, "robot": task.robot, "problem": keywords}
 
 
 #: the paper's task (sec. 6.2, Table 4): what ``trajbench perf`` times

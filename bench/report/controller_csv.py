@@ -35,7 +35,7 @@ def write_csv(out_dir: Path, run_id: str, rate_hz: float, controller: bool = Fal
     run_id : the run (see its ``results.jsonl``)
     rate_hz : sampling rate, 0 < rate_hz <= 1000
     controller : map the joints to the vendor controller's convention (``Robot.to_controller``,
-        the robot named in ``metadata.json``) instead of the DH convention used inside
+        of the run's robot) instead of the model's convention
     dest : the CSV to write; default beside the npz: ``<run_id>[_controller]_<rate>hz.csv``
 
     Returns
@@ -46,7 +46,7 @@ def write_csv(out_dir: Path, run_id: str, rate_hz: float, controller: bool = Fal
     ------
     InputError
         for an unknown run, a run without a stored trajectory, a rate out of range, or
-        ``controller`` without a robot in ``metadata.json``.
+        ``controller`` when the run's robot is not recorded.
     """
     if not isinstance(rate_hz, (int, float)) or not 0 < rate_hz <= MAX_RATE_HZ:
         raise InputError(f"--rate: expected a rate in (0, {MAX_RATE_HZ:g}] Hz (the stored trajectory is "
@@ -61,9 +61,9 @@ def write_csv(out_dir: Path, run_id: str, rate_hz: float, controller: bool = Fal
         raise InputError(f"run {run_id!r} has no stored trajectory (status {row['status']})")
     t, q, qd = resample(read_npz(npz), rate_hz)
     if controller:
-        robot_name = (results.metadata or {}).get("robot")
+        robot_name = results.robot_of(row["task"])
         if not robot_name:
-            raise InputError(f"{results.folder}: --controller needs the robot's name from metadata.json")
+            raise InputError(f"{results.folder}: --controller needs the run's robot (metadata.json or the row)")
         q, qd = controller_convention(robots.load(robot_name), q, qd)
     if dest is None:
         suffix = "_controller" if controller else ""

@@ -21,6 +21,7 @@ from bench.report import markdown as md
 from bench.report.aggregate import median_duration_run, method_aggregate, spread
 from bench.report.confidence import median_interval, sign_test, wilson_interval
 from bench.report.pairing import nlp_labels, nlp_partner, option, per_seed_excess
+from bench.report.per_robot import robots_section
 from bench.sweep.results_file import STATUSES, ResultSet
 from bench.sweep.trajectory_file import read_npz
 
@@ -140,6 +141,7 @@ def render(out_dir: Path) -> Path:
         report.segments(),
         report.planning_time(),
         report.aggregates(),
+        report.robots(),
         report.failures(),
     ]
     path = results.folder / REPORT_FILE
@@ -156,8 +158,7 @@ class _Report:
         self.paper_labels = [label for label in results.methods if results.method_name(label) in PAPER_TIMES]
         self.aggregated = [method_aggregate(label, results.runs(method=label)) for label in results.methods]
         self.figures_dir = results.folder / FIGURES_DIR
-        metadata = results.metadata or {}
-        self.robot = robots.load(metadata["robot"]) if metadata.get("robot") else None
+        self._robots: dict[str, robots.Robot | None] = {}
 
     # ---------------------------------------------------------------------------------- header
     def header(self) -> str:
@@ -170,7 +171,7 @@ class _Report:
             packages = ", ".join(f"{name} {version}" for name, version in sorted((metadata.get("packages") or {}).items()))
             facts = [
                 ("suite", results.suite),
-                ("robot", metadata.get("robot")),
+                ("robot", ", ".join(results.robots) or metadata.get("robot")),
                 ("date", metadata.get("date")),
                 ("commit", f"`{metadata['git_commit']}`" if metadata.get("git_commit") else "unknown"),
                 ("trajbench", metadata.get("trajbench_version")),
@@ -285,7 +286,8 @@ class _Report:
 
     def _joint_figures(self, task: str) -> list[str]:
         definition = self.results.task_definition(task)
-        if definition is None or self.robot is None:
+        robot = self.robot(task)
+        if definition is None or robot is None:
             return ["*Joint and flange figures not drawn: `metadata.json` (the task's limits and the robot) is missing.*"]
         curves = self._representatives(task)
         if not curves:
@@ -305,7 +307,7 @@ class _Report:
                                           self.figures_dir / f"{stem}_profiles_{key}.png")
             lines += [f"![profiles: {title}]({FIGURES_DIR}/{path.name})", "",
                       f"*Figure: {title}: joint position, velocity, acceleration and jerk vs time.*", ""]
-        paths = [{label: flange_positions(self.robot, curves[label]["q"]) for label in group}
+        paths = [{label: flange_positions(robot, curves[label]["q"]) for label in group}
                  for _, _, group in named]
         path = figures.flange_path_figure(paths, self.styles, self.figures_dir / f"{stem}_flange_path.png")
         lines += [f"![flange path]({FIGURES_DIR}/{path.name})", "",
@@ -327,6 +329,16 @@ class _Report:
                 named.append((f"{key}-{i + 1}" if several else key,
                               f"{title} ({i + 1} of {len(members)})" if several else title, group))
         return named
+
+    def robot(self, task: str):
+        """The model of ``task``'s robot, None when unknown or no longer loadable."""
+        reference = self.results.robot_of(task)
+        if reference not in self._robots:
+            try:
+                self._robots[reference] = robots.load(reference) if reference else None
+            except ValueError:
+                self._robots[reference] = None
+        return self._robots[reference]
 
     # ---------------------------------------------------------------------------- optimality
     def optimality(self) -> str:
@@ -544,6 +556,10 @@ class _Report:
             "infinite gap (∞), so the median is ∞ when more than half the runs failed. *95 % CI*: of the "
             "median gap, ∞ counted.", "",
             md.table(["method", "n", *STATUSES, "success", "median gap", "95 % CI", "IQR", "worst"], rows)])
+
+    # -------------------------------------------------------------------------------- robots
+    def robots(self) -> str | None:
+        return robots_section(self.results, self.figures_dir, self._joint_figures, self.styles, self.paper_labels)
 
     # ------------------------------------------------------------------------------ failures
     def failures(self) -> str:

@@ -28,7 +28,7 @@ class RunJob:
     Attributes
     ----------
     suite : str, the suite's name
-    robot : str, the robot's name
+    robot : str, the task's robot (a name, or a robot file's path)
     task : TaskSpec
     method : MethodConfig
     seed : int
@@ -83,6 +83,7 @@ class RunJob:
             "run_id": self.run_id,
             "suite": self.suite,
             "task": self.task.name,
+            "robot": self.robot,
             "method": self.method.label,
             "seed": self.seed,
             "status": status,
@@ -127,7 +128,7 @@ def expand(suite: Suite, seeds: int, lower_bounds: dict[str, float]) -> list[Run
     seeds : int >= 1; stochastic methods run seeds 0..seeds-1, deterministic ones seed 0
     lower_bounds : task name -> certified bound, s
     """
-    return [RunJob(suite.name, suite.robot, task, method, seed, lower_bounds[task.name])
+    return [RunJob(suite.name, task.robot, task, method, seed, lower_bounds[task.name])
             for task in suite.tasks
             for method in suite.methods
             for seed in range(seeds if method.stochastic else 1)]

@@ -13,7 +13,7 @@ from pathlib import Path
 #: the file in a results folder
 METADATA_FILE = "metadata.json"
 #: packages whose versions are recorded
-PACKAGES = ("casadi", "drake", "toppra", "ruckig", "numpy")
+PACKAGES = ("casadi", "drake", "toppra", "ruckig", "numpy", "example-robot-data")
 
 _REPOSITORY = Path(__file__).resolve().parents[2]
 
@@ -31,13 +31,15 @@ def sweep_metadata(suite, seeds: int, lower_bounds: dict[str, float], command: s
 
     Returns
     -------
-    dict with suite, robot, tasks, methods, seeds, trajbench_version, git_commit, git_dirty,
-    packages, cpu, python, date, command, lower_bounds and ``extra``
+    dict with suite, robot (the suite's), robots (every task's, in order), tasks, methods, seeds,
+    trajbench_version, git_commit, git_dirty, packages, cpu, python, date, command, lower_bounds
+    and ``extra``
     """
     commit, dirty = git_state()
     return {
         "suite": suite.name,
         "robot": suite.robot,
+        "robots": suite.robots,
         "tasks": [task.to_dict() for task in suite.tasks],
         "methods": [method.to_dict() for method in suite.methods],
         "seeds": seeds,

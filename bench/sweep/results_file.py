@@ -184,6 +184,17 @@ class ResultSet:
         """metadata's {name, q_start, q_goal, velocity, acceleration, jerk} of ``task``."""
         return next((t for t in (self.metadata or {}).get("tasks", []) if t["name"] == task), None)
 
+    def robot_of(self, task: str) -> str | None:
+        """The robot of ``task``: metadata's task definition, else its rows', else the suite's."""
+        definition = self.task_definition(task) or {}
+        from_rows = next((row["robot"] for row in self.runs(task) if row.get("robot")), None)
+        return definition.get("robot") or from_rows or (self.metadata or {}).get("robot")
+
+    @property
+    def robots(self) -> list[str]:
+        """The robots of the tasks, in task order (first appearance)."""
+        return list(dict.fromkeys(robot for robot in map(self.robot_of, self.tasks) if robot))
+
     def trajectory_file(self, row: dict) -> Path | None:
         """The npz of a run, when the row names one and it exists."""
         if not row.get("trajectory"):

@@ -157,11 +157,11 @@ def run_sweep(suite: Suite, out_dir: Path, *, seeds: int | None = None, resume: 
 
 def _lower_bounds(suite: Suite) -> dict[str, float]:
     """Task name -> its certified lower bound, s; InputError naming the task when there is none."""
-    robot = robots.load(suite.robot)
+    models = {reference: robots.load(reference) for reference in suite.robots}
     bounds = {}
     for task in suite.tasks:
         try:
-            bounds[task.name] = lower_bound(task.problem(robot))
+            bounds[task.name] = lower_bound(task.problem(models[task.robot]))
         except ValueError as error:
             raise InputError(f"task {task.name!r}: cannot compute the lower bound: {error}") from None
     return bounds
@@ -263,6 +263,7 @@ def _check_same_definition(suite: Suite, previous: list[dict], stored_configs: d
             raise InputError(f"{out_dir} holds runs of suite {sweep.get('suite')!r} on robot "
                              f"{sweep.get('robot')!r}, not of suite {suite.name!r} on {suite.robot!r}; {hint}")
         for task in sweep.get("tasks", []):
+            task = {"robot": sweep.get("robot"), **task}  # a sweep from before per-task robots
             if task["name"] in current_tasks and current_tasks[task["name"]] != task:
                 raise InputError(f"{out_dir} holds runs of task {task['name']!r} with another definition "
                                  f"(start, goal or limits differ from the suite's); {hint}")

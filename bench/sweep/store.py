@@ -3,14 +3,15 @@
 Schema (``PRAGMA user_version`` = :data:`SCHEMA_VERSION`)::
 
     sweeps(id INTEGER PRIMARY KEY, started_at TEXT, metadata TEXT)   -- one per invocation
-    runs(run_id TEXT UNIQUE, suite, task, method, seed, status, feasible, duration_s,
+    runs(run_id TEXT UNIQUE, suite, task, robot, method, seed, status, feasible, duration_s,
          lower_bound_s, gap, planning_time_s, max_ratio, boundary_error, trajectory, config,
          reasons, violated, message, stats, stochastic,               -- the row's fields
          sweep_id INTEGER REFERENCES sweeps(id), finished_at TEXT,
          UNIQUE(task, method, seed, config))
 
 Nested fields (``max_ratio``, ``boundary_error``, ``config``, ``reasons``, ``violated``,
-``stats``) are canonical JSON text; booleans are 0/1. The journal is a write-ahead log and
+``stats``) are canonical JSON text; booleans are 0/1. A version-1 store (before ``robot``) gets
+the column on opening, NULL for its rows. The journal is a write-ahead log and
 every row is committed on its own, so a killed process loses at most the run in flight. Only
 one process writes (the runner's parent); readers may come and go.
 """
@@ -29,10 +30,10 @@ from bench.sweep.files import write_atomic
 STORE_FILE = "results.sqlite"
 #: the export of the store, one JSON object per line
 RESULTS_FILE = "results.jsonl"
-SCHEMA_VERSION = 1
+SCHEMA_VERSION = 2
 
 #: a row's fields, in the order of results.jsonl
-FIELDS = ("run_id", "suite", "task", "method", "seed", "status", "feasible", "duration_s",
+FIELDS = ("run_id", "suite", "task", "robot", "method", "seed", "status", "feasible", "duration_s",
           "lower_bound_s", "gap", "planning_time_s", "max_ratio", "boundary_error", "trajectory",
           "config", "reasons", "violated", "message", "stats", "stochastic")
 _JSON = frozenset({"max_ratio", "boundary_error", "config", "reasons", "violated", "stats"})
@@ -48,6 +49,7 @@ CREATE TABLE IF NOT EXISTS runs (
     run_id TEXT NOT NULL UNIQUE,
     suite TEXT NOT NULL,
     task TEXT NOT NULL,
+    robot TEXT,
     method TEXT NOT NULL,
     seed INTEGER NOT NULL,
     status TEXT NOT NULL CHECK (status IN ('ok', 'infeasible', 'failed', 'timeout')),
@@ -93,9 +95,11 @@ class ResultStore:
             self._db.execute("PRAGMA journal_mode = WAL")
             self._db.execute("PRAGMA synchronous = NORMAL")  # durable against a killed process
             version = self._db.execute("PRAGMA user_version").fetchone()[0]
-            if version not in (0, SCHEMA_VERSION):
+            if version not in (0, 1, SCHEMA_VERSION):
                 raise InputError(f"{self.path}: store schema version {version}, this trajbench "
-                                 f"reads version {SCHEMA_VERSION}")
+                                 f"reads versions 1 and {SCHEMA_VERSION}")
+            if version == 1:
+                self._db.executescript(f"ALTER TABLE runs ADD COLUMN robot TEXT; PRAGMA user_version = {SCHEMA_VERSION};")
             self._db.executescript(_SCHEMA)
         except sqlite3.DatabaseError as error:
             raise InputError(f"{self.path}: not a trajbench results store ({error})") from None

@@ -1,9 +1,10 @@
 """Suite files: which tasks, which method configurations, how many seeds.
 
-A suite is a TOML file (read with the standard library): top-level ``name``, ``robot``,
-optional ``seeds`` and ``description``; one or more ``[[tasks]]`` (``name``, ``q_start`` and
-``q_goal`` in rad, or ``start_pose`` / ``goal_pose`` flange poses solved by inverse
-kinematics, and optional ``velocity`` / ``acceleration`` / ``jerk`` limits); optional
+A suite is a TOML file (read with the standard library): top-level ``name``, ``robot`` (a
+robot's name or the path of a robot file, relative to the suite file), optional ``seeds`` and
+``description``; one or more ``[[tasks]]`` (``name``, ``q_start`` and ``q_goal`` in rad, or
+``start_pose`` / ``goal_pose`` flange poses solved by inverse kinematics, optional
+``velocity`` / ``acceleration`` / ``jerk`` limits and a ``robot`` of their own); optional
 ``[[methods]]`` (``name``, ``label`` and the method's options; default every registered method).
 The format in full, with an example: ``docs/harness.md#suite-files``.
 
@@ -37,6 +38,8 @@ _SAFE_NAME = re.compile(r"[A-Za-z0-9.+-]+(?:_[A-Za-z0-9.+-]+)*")
 _TOP_KEYS = ("name", "robot", "seeds", "description", "tasks", "methods")
 _LIMITS = ("velocity", "acceleration", "jerk")
 _TASK_KEYS = ("name", "q_start", "q_goal", *_LIMITS)
+#: optional keys of a task besides its fields and poses
+_TASK_ROBOT = "robot"
 #: an end given as a flange pose instead of joint angles: (its key, the joint-angle key it
 #: replaces, the other end, whose nearest inverse-kinematics solution is taken)
 _POSES = (("start_pose", "q_start", "q_goal"), ("goal_pose", "q_goal", "q_start"))
@@ -54,6 +57,7 @@ class TaskSpec:
     name : str
     q_start, q_goal : (dof,) tuples, rad
     velocity, acceleration, jerk : (dof,) tuples, rad/s, rad/s^2, rad/s^3
+    robot : the robot's name, or the absolute path of its robot file (``robots.load(robot)``)
     """
 
     name: str
@@ -62,14 +66,15 @@ class TaskSpec:
     velocity: tuple
     acceleration: tuple
     jerk: tuple
+    robot: str
 
     def problem(self, robot) -> Problem:
         """The :class:`methods.Problem` of this task on ``robot``."""
         return Problem(robot, self.q_start, self.q_goal, self.velocity, self.acceleration, self.jerk)
 
     def to_dict(self) -> dict:
-        """{name, q_start, q_goal, velocity, acceleration, jerk} with lists of floats."""
-        return {"name": self.name, **{key: list(getattr(self, key)) for key in _TASK_KEYS[1:]}}
+        """{name, robot, q_start, q_goal, velocity, acceleration, jerk} with lists of floats."""
+        return {"name": self.name, "robot": self.robot, **{key: list(getattr(self, key)) for key in _TASK_KEYS[1:]}}
 
 
 @dataclass(frozen=True)
@@ -113,7 +118,8 @@ class Suite:
     Attributes
     ----------
     name : str
-    robot : str, the robot's name (``robots.load(robot)``)
+    robot : str, the suite's robot (a name, or the absolute path of a robot file); a task may
+        have its own (``TaskSpec.robot``)
     tasks : tuple of TaskSpec, in file order
     methods : tuple of MethodConfig, in file order (or registry order for the default)
     seeds : int >= 1, seeds per stochastic method
@@ -126,6 +132,11 @@ class Suite:
     methods: tuple
     seeds: int
     source: str
+
+    @property
+    def robots(self) -> list[str]:
+        """The robots of the tasks, in order of first appearance."""
+        return list(dict.fromkeys(task.robot for task in self.tasks))
 
     def select_methods(self, wanted: list[str]) -> "Suite":
         """The suite restricted to the method configs whose label or name is in ``wanted``.
@@ -162,7 +173,7 @@ def load_suite(suite: str | Path, registry: Mapping[str, type] | None = None) ->
         ``file:line: message`` for anything invalid, or when ``suite`` is neither.
     """
     path = Path(suite)
-    if str(suite) in bundled_suites() and not path.exists():
+    if str(suite) in bundled_suites() and not path.is_file():  # a folder called "robots" is no suite
         path = SUITES_DIR / f"{suite}.toml"
         source, text = str(path), path.read_text(encoding="utf-8")
     elif path.suffix == ".toml" or path.exists():
@@ -202,18 +213,16 @@ def parse_suite(text: str, source: str = "<suite>", registry: Mapping[str, type]
     name = _required_name(data, "name", "suite name", fail)
     robot_name = data.get("robot")
     if not isinstance(robot_name, str):
-        fail("missing robot = \"...\" (the robot's name, e.g. \"aubo_i5\")" if robot_name is None
+        fail("missing robot = \"...\" (the robot's name, e.g. \"aubo_i5\", or a robot file)" if robot_name is None
              else f"robot: expected a string, got {robot_name!r}", key="robot")
-    try:
-        robot = robots.load(robot_name)
-    except ValueError as error:
-        fail(str(error), key="robot")
+    robot_loader = _RobotLoader(source)
+    robot_name = robot_loader.load(robot_name, lambda message: fail(message, key="robot"))
     seeds = data.get("seeds", 1)
     if not isinstance(seeds, int) or isinstance(seeds, bool) or seeds < 1:
         fail(f"seeds: expected a positive integer, got {seeds!r}", key="seeds")
     if not isinstance(data.get("description", ""), str):
         fail("description: expected a string", key="description")
-    tasks = _tasks(data.get("tasks"), robot, fail)
+    tasks = _tasks(data.get("tasks"), robot_name, robot_loader, fail)
     if "methods" in data:
         methods = _methods(data["methods"], registry, fail)
     else:
@@ -231,10 +240,30 @@ def default_methods(registry: Mapping[str, type]) -> tuple:
     return tuple(configs)
 
 
-def _tasks(entries, robot, fail) -> tuple:
+class _RobotLoader:
+    """Robots by reference, each loaded once; a robot file's path is taken relative to the suite."""
+
+    def __init__(self, source: str):
+        self.folder = Path(source).parent
+        self.models: dict[str, robots.Robot] = {}
+
+    def load(self, reference: str, fail) -> str:
+        """The canonical reference of ``reference`` (a name, or a robot file's absolute path),
+        its model loaded; ``fail(message)`` when it is neither."""
+        if reference not in robots.ROBOTS and (reference.endswith(".toml") or Path(reference).suffix):
+            reference = str((self.folder / reference).resolve())
+        if reference not in self.models:
+            try:
+                self.models[reference] = robots.load(reference)
+            except ValueError as error:
+                fail(str(error))
+        return reference
+
+
+def _tasks(entries, default_robot: str, robot_loader: _RobotLoader, fail) -> tuple:
     if entries is None:
         fail("no [[tasks]]: a suite needs at least one task")
-    known = (*_TASK_KEYS, *(pose_key for pose_key, _, _ in _POSES))
+    known = (*_TASK_KEYS, _TASK_ROBOT, *(pose_key for pose_key, _, _ in _POSES))
     tasks, seen = [], {}
     for index, entry, task_fail in _tables(entries, "tasks", fail):
         for key in entry:
@@ -244,11 +273,18 @@ def _tasks(entries, robot, fail) -> tuple:
         if name in seen:
             task_fail(f"task name {name!r} appears twice (first as task {seen[name] + 1})", "name")
         seen[name] = index
+        reference = entry.get(_TASK_ROBOT, default_robot)
+        if not isinstance(reference, str):
+            task_fail(f"task {name!r}: robot: expected a string (a robot's name or a robot file), got {reference!r}",
+                      _TASK_ROBOT)
+        reference = robot_loader.load(reference, lambda message: task_fail(f"task {name!r}: {message}", _TASK_ROBOT))
+        robot = robot_loader.models[reference]
         given = {key: _numbers(entry[key], robot.dof, f"task {name!r}: {key}", _UNITS[key], task_fail, key)
                  for key in _TASK_KEYS[1:] if key in entry}
         _solve_poses(robot, entry, given, name, task_fail)
         problem = _problem(robot, given, given["q_start"], given["q_goal"], name, task_fail)
-        tasks.append(TaskSpec(name, *(tuple(float(x) for x in getattr(problem, key)) for key in _TASK_KEYS[1:])))
+        tasks.append(TaskSpec(name, *(tuple(float(x) for x in getattr(problem, key)) for key in _TASK_KEYS[1:]),
+                              reference))
     return tuple(tasks)
 
 

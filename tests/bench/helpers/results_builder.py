@@ -19,7 +19,7 @@ def run_row(folder: Path, suite: str, task: str, problem, label: str, planner, o
     plan = planner.plan(problem, seed=seed)
     bound = lower_bound(problem)
     run_id = f"{task}__{label}__s{seed}"
-    row = {"run_id": run_id, "suite": suite, "task": task, "method": label, "seed": seed,
+    row = {"run_id": run_id, "suite": suite, "task": task, "robot": problem.robot.name, "method": label, "seed": seed,
            "lower_bound_s": bound, "planning_time_s": plan.planning_time_s,
            "config": {"name": planner.name, "options": options}, "stats": plan.stats,
            "message": plan.message, "stochastic": bool(planner.stochastic), "trajectory": None}
@@ -66,7 +66,7 @@ def build_folder(folder: Path, suite: str, tasks: dict, configs: list[tuple], se
         robot = next(iter(tasks.values())).robot
         (folder / "metadata.json").write_text(json.dumps({
             "suite": suite, "robot": robot.name, "seeds": seeds,
-            "tasks": [{"name": name, "q_start": p.q_start.tolist(), "q_goal": p.q_goal.tolist(),
+            "tasks": [{"name": name, "robot": p.robot.name, "q_start": p.q_start.tolist(), "q_goal": p.q_goal.tolist(),
                        "velocity": p.velocity.tolist(), "acceleration": p.acceleration.tolist(),
                        "jerk": p.jerk.tolist()} for name, p in tasks.items()],
             "methods": [{"label": label, "name": cls.name, "options": options, "stochastic": bool(cls.stochastic)}

@@ -53,6 +53,22 @@ def test_perf_runs_on_the_papers_task_and_is_json_safe(tmp_path, paper_suite_loa
     assert "| ruckig |" in table and "calibration workload" in table
 
 
+def test_perf_per_robot_alternates_the_robots_and_compares_evaluations():
+    result = run_perf(methods=["ruckig", "bspline-ga"], repeats=1, warmup=0, robot_names=["aubo_i5", "panda"])
+    assert result["robots"] == ["aubo_i5", "panda"] and result["task"] is None
+    assert set(result["methods"]) == {"ruckig@aubo_i5", "ruckig@panda", "bspline-ga@aubo_i5", "bspline-ga@panda"}
+    panda = result["methods"]["bspline-ga@panda"]
+    assert (panda["robot"], panda["task"]) == ("panda", "panda-01")
+    assert panda["per_evaluation_s"] == pytest.approx(panda["planning_time_s"]["median"] / 10_000)
+    assert result["methods"]["ruckig@panda"]["per_evaluation_s"] is None
+    ratio = result["per_evaluation_ratio"]["bspline-ga"]
+    assert ratio["aubo_i5"] == 1.0 and ratio["panda"] == pytest.approx(
+        panda["per_evaluation_s"] / result["methods"]["bspline-ga@aubo_i5"]["per_evaluation_s"])
+    assert "bspline-ga: time per evaluation / aubo_i5's: panda" in format_perf(result)
+    with pytest.raises(InputError, match="--robot kuka: no task of it in the 'robots' suite"):
+        run_perf(methods=["ruckig"], repeats=1, robot_names=["kuka"])
+
+
 def test_a_failing_planner_is_counted(paper_suite_loads):
     entry = measure(BsplineNlpPlanner(max_iter=1), paper_problem(), repeats=2, warmup=0)  # IPOPT stops
     assert entry["failed"] == 2 and entry["runs"] == 2

@@ -15,7 +15,7 @@ from bench.sweep.lock import FolderLock
 from bench.sweep.store import FIELDS, RESULTS_FILE, STORE_FILE, ResultStore
 from bench.sweep.suite import MethodConfig, TaskSpec
 
-_TASK = TaskSpec("a", (0.0,) * 6, (1.0,) * 6, (1.0,) * 6, (1.0,) * 6, (1.0,) * 6)
+_TASK = TaskSpec("a", (0.0,) * 6, (1.0,) * 6, (1.0,) * 6, (1.0,) * 6, (1.0,) * 6, "aubo_i5")
 
 
 def _job(task="a", label="m", seed=0, options=None) -> RunJob:
@@ -82,6 +82,28 @@ def test_a_newer_schema_is_refused(tmp_path):
         db.execute("PRAGMA user_version = 99")
     with pytest.raises(InputError, match="schema version 99"):
         ResultStore(tmp_path)
+
+
+def test_a_version_1_store_gets_the_robot_column(tmp_path):
+    """A store written before rows carried their robot opens, its rows with robot None."""
+    from bench.sweep.store import _SCHEMA, SCHEMA_VERSION
+
+    old = _SCHEMA.replace("    robot TEXT,\n", "").replace(f"user_version = {SCHEMA_VERSION}", "user_version = 1")
+    with sqlite3.connect(tmp_path / STORE_FILE) as db:
+        db.executescript(old)
+        db.execute("INSERT INTO sweeps (started_at, metadata) VALUES ('then', '{}')")
+        columns = [name for name in FIELDS if name != "robot"]
+        old_row = _row(task="old")
+        db.execute(f"INSERT INTO runs ({', '.join(columns)}, sweep_id, finished_at) VALUES "
+                   f"({', '.join('?' * (len(columns) + 2))})",
+                   [json.dumps(old_row[name], sort_keys=True, separators=(",", ":")) if isinstance(old_row[name], (dict, list))
+                    else old_row[name] for name in columns] + [1, "then"])
+    with ResultStore(tmp_path) as store:
+        store.insert(_row(task="new"), store.add_sweep({}))
+        rows = {row["task"]: row for row in store.rows()}
+    assert rows["old"]["robot"] is None and rows["new"]["robot"] == "aubo_i5"
+    with sqlite3.connect(tmp_path / STORE_FILE) as db:
+        assert db.execute("PRAGMA user_version").fetchone()[0] == SCHEMA_VERSION
 
 
 def test_the_lock_is_exclusive(tmp_path):

@@ -104,7 +104,7 @@ _ERRORS = [
     ("negative limit", None, "acceleration = [1, 1, 1, 1, 1, -2]\n", 8, "acceleration: every limit must be positive"),
     ("outside the range", "q_goal = [0.0,", "q_goal = [3.1,", 7,
      "q_goal: joint 1 = 3.1 rad is outside the joint range"),
-    ("unknown robot", 'robot = "aubo_i5"', 'robot = "ur5"', 2, "unknown robot 'ur5'; known robots: aubo_i5"),
+    ("unknown robot", 'robot = "aubo_i5"', 'robot = "kuka"', 2, "unknown robot 'kuka'; known robots: aubo_i5, panda, ur5"),
     ("missing robot", 'robot = "aubo_i5"\n', "", 1, 'missing robot = "..."'),
     ("unknown method", None, '\n[[methods]]\nname = "ruckig"\n\n[[methods]]\nname = "nope"\n', 13,
      "unknown method 'nope'; registered methods: ruckig"),
