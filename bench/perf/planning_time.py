@@ -85,8 +85,8 @@ def run_perf(methods: list[str] | None = None, repeats: int = 10, warmup: int = 
     calibration workload), ``calibration`` (its runs before and after), ``machine``, and
     ``methods`` {name: figures, see :func:`measure`}; with ``robot_names`` the ``methods``
     keys are ``name@robot``, each entry has its ``robot`` and ``task``, ``task`` is None and
-    ``robots`` lists them, and ``per_evaluation_ratio`` {name: {robot: time per evaluation /
-    the first robot's}} covers the methods that count evaluations
+    ``robots`` lists them, and ``per_evaluation_ratio`` {name: {robot: {median, min}}} (time per
+    evaluation / the first robot's) covers the methods that count evaluations
 
     Raises
     ------
@@ -142,13 +142,15 @@ def run_perf(methods: list[str] | None = None, repeats: int = 10, warmup: int = 
 
 
 def per_evaluation_ratios(figures: dict, names: list[str], robot_names: list[str]) -> dict:
-    """{method: {robot: its time per evaluation / the first robot's}} for the methods that count
-    evaluations on every robot."""
+    """{method: {robot: {median, min}}}: its time per evaluation / the first robot's, for the
+    methods that count evaluations on every robot (the min is the least disturbed run of each, the
+    better estimate on a loaded machine)."""
     ratios = {}
     for name in names:
         per_evaluation = [figures[f"{name}@{robot}"].get("per_evaluation_s") for robot in robot_names]
         if all(per_evaluation):
-            ratios[name] = {robot: value / per_evaluation[0] for robot, value in zip(robot_names, per_evaluation)}
+            ratios[name] = {robot: {key: value[key] / per_evaluation[0][key] for key in ("median", "min")}
+                            for robot, value in zip(robot_names, per_evaluation)}
     return ratios
 
 
@@ -168,8 +170,8 @@ def measure_each(planner, problems: list, repeats: int, warmup: int) -> list[dic
     max} over the measured runs that returned a plan (None if none did); ``first_call``
     {planning_time_s, method_planning_time_s, stats_time_s} of the very first call;
     ``stats_time_s`` {stats key: median} for the numeric stats whose key ends in ``_time_s``;
-    ``per_evaluation_s`` (median wall time / ``stats["evaluations"]``, where the method counts
-    them, else None); ``ratio_to_calibration`` (filled by :func:`run_perf`); ``error`` (the
+    ``per_evaluation_s`` {median, min} of wall time / ``stats["evaluations"]`` where the method
+    counts them, else None; ``ratio_to_calibration`` (filled by :func:`run_perf`); ``error`` (the
     first exception text, or None); one dict per problem
     """
     calls, errors = [[] for _ in problems], [None] * len(problems)
@@ -203,12 +205,12 @@ def _figures(planner, calls: list, repeats: int, warmup: int, error: str | None)
     }
 
 
-def _per_evaluation(plans: list) -> float | None:
-    """Median of wall time / fitness evaluations over the plans, where every plan counts them."""
+def _per_evaluation(plans: list) -> dict | None:
+    """{median, min} of wall time / fitness evaluations over the plans, where every plan counts them."""
     counts = [(plan.stats or {}).get("evaluations") for plan, _ in plans]
     if not plans or not all(isinstance(c, (int, float)) and not isinstance(c, bool) and c > 0 for c in counts):
         return None
-    return statistics.median(wall / count for (_, wall), count in zip(plans, counts))
+    return _spread([wall / count for (_, wall), count in zip(plans, counts)])
 
 
 def _spread(values: list[float]) -> dict | None:
@@ -259,12 +261,13 @@ def format_perf(result: dict) -> str:
                      md.elapsed(claimed["median"]) if claimed else "—",
                      f"{entry['ratio_to_calibration']:.4g}" if entry["ratio_to_calibration"] is not None else "—",
                      md.elapsed(first["planning_time_s"]) if first else "—",
-                     md.elapsed(entry.get("per_evaluation_s")),
+                     md.elapsed((entry.get("per_evaluation_s") or {}).get("median")),
                      stats or ""])
     lines.append(md.table(["method", "median", "min", "max", "method's own (median)", "x calibration",
                            "first call", "per evaluation", "stats (median)"], rows, "lrrrrrrrl"))
     for name, ratios in (result.get("per_evaluation_ratio") or {}).items():
         first = next(iter(ratios))
-        lines.append(f"{name}: time per evaluation / {first}'s: "
-                     + ", ".join(f"{robot} {ratio:.3f}" for robot, ratio in ratios.items() if robot != first))
+        lines.append(f"{name}: time per evaluation / {first}'s (median, min): "
+                     + ", ".join(f"{robot} {ratio['median']:.3f}, {ratio['min']:.3f}"
+                                 for robot, ratio in ratios.items() if robot != first))
     return "\n".join(lines)

@@ -59,12 +59,13 @@ def test_perf_per_robot_alternates_the_robots_and_compares_evaluations():
     assert set(result["methods"]) == {"ruckig@aubo_i5", "ruckig@panda", "bspline-ga@aubo_i5", "bspline-ga@panda"}
     panda = result["methods"]["bspline-ga@panda"]
     assert (panda["robot"], panda["task"]) == ("panda", "panda-01")
-    assert panda["per_evaluation_s"] == pytest.approx(panda["planning_time_s"]["median"] / 10_000)
+    assert panda["per_evaluation_s"]["median"] == pytest.approx(panda["planning_time_s"]["median"] / 10_000)
     assert result["methods"]["ruckig@panda"]["per_evaluation_s"] is None
     ratio = result["per_evaluation_ratio"]["bspline-ga"]
-    assert ratio["aubo_i5"] == 1.0 and ratio["panda"] == pytest.approx(
-        panda["per_evaluation_s"] / result["methods"]["bspline-ga@aubo_i5"]["per_evaluation_s"])
-    assert "bspline-ga: time per evaluation / aubo_i5's: panda" in format_perf(result)
+    assert ratio["aubo_i5"] == {"median": 1.0, "min": 1.0}
+    assert ratio["panda"]["min"] == pytest.approx(
+        panda["per_evaluation_s"]["min"] / result["methods"]["bspline-ga@aubo_i5"]["per_evaluation_s"]["min"])
+    assert "bspline-ga: time per evaluation / aubo_i5's (median, min): panda" in format_perf(result)
     with pytest.raises(InputError, match="--robot kuka: no task of it in the 'robots' suite"):
         run_perf(methods=["ruckig"], repeats=1, robot_names=["kuka"])
 
