@@ -62,3 +62,13 @@ def test_the_long_move_is_velocity_bound(move):
 def test_the_published_solution_declines_another_robot(move):
     plan = REGISTRY["paper-table3"]().plan(move)
     assert plan.status is PlanStatus.FAILED and "has 6 joints, the problem 7" in plan.message
+
+
+def test_per_joint_paths_get_genes_and_ratios_per_joint(move):
+    ga = REGISTRY["bspline-ga"](per_joint=True, population=20, generations=10)
+    layout = ga.layout(move, (0.1, 0.2), np.random.default_rng(0))
+    assert len(layout.low) == 4 * 7 + 9  # 4 shape genes per joint, 9 time genes
+    for planner in (ga, REGISTRY["bspline-nlp"](per_joint=True)):
+        plan = planner.plan(move, seed=0)
+        verdict = judge(move, plan.trajectory)
+        assert verdict.feasible and verdict.duration_s >= lower_bound(move) * (1 - 1e-9), verdict.reasons

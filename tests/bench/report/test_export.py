@@ -93,10 +93,14 @@ def test_unknown_run_or_missing_trajectory_is_input_error(folder, tmp_path):
         write_csv(tmp_path, RUN, 100.0)
 
 
-def test_controller_without_metadata_is_input_error(folder, tmp_path):
+def test_controller_without_the_runs_robot_is_input_error(folder, tmp_path):
     (tmp_path / "trajectories").mkdir()
     (tmp_path / "results.jsonl").write_text((folder / "results.jsonl").read_text())
     (tmp_path / "trajectories" / f"{RUN}.npz").write_bytes((folder / "trajectories" / f"{RUN}.npz").read_bytes())
-    assert write_csv(tmp_path, RUN, 100.0).is_file()  # the DH convention needs no metadata
-    with pytest.raises(InputError, match="metadata.json"):
+    assert write_csv(tmp_path, RUN, 100.0, controller=True).is_file()  # the row names its robot
+    rows = [json.loads(line) for line in (folder / "results.jsonl").read_text().splitlines()]
+    (tmp_path / "results.jsonl").write_text("".join(json.dumps({k: v for k, v in row.items() if k != "robot"}) + "\n"
+                                                    for row in rows))  # rows from before they carried it
+    assert write_csv(tmp_path, RUN, 100.0).is_file()  # the model's convention needs no robot
+    with pytest.raises(InputError, match="needs the run's robot"):
         write_csv(tmp_path, RUN, 100.0, controller=True)

@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 
 import robots
+from bench.report.controller_csv import write_csv
 from bench.report.document import render
 from methods import Problem
 from methods.polynomial import QuinticPlanner
@@ -53,6 +54,13 @@ def test_figures_per_robot(report):
     for name in ("aubo_i5_gap.png", "panda_gap.png", "panda-long_profiles_peers.png", "panda-long_flange_path.png"):
         assert (folder / "figures" / name).is_file()
         assert f"figures/{name}" in text
+
+
+def test_a_seven_joint_run_exports_seven_joints(report):
+    folder, rows, _ = report
+    run = next(row["run_id"] for row in rows if row["robot"] == "panda" and row["method"] == "ruckig")
+    header = write_csv(folder, run, 100.0, controller=True).read_text().splitlines()[0].split(",")
+    assert header == ["t_s", *(f"q{j}_rad" for j in range(1, 8)), *(f"qd{j}_rad_per_s" for j in range(1, 8))]
 
 
 def test_one_robot_has_no_section(tmp_path, paper_problem):
