@@ -10,6 +10,7 @@ from __future__ import annotations
 from pathlib import Path
 
 import matplotlib
+import matplotlib.ticker
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402  (the backend must be chosen first)
@@ -123,11 +124,15 @@ def flange_path_figure(groups: list[dict[str, np.ndarray]], styles: dict[str, St
         ax.scatter(*first[0], color="k", marker="o", s=25, label="start")
         ax.scatter(*first[-1], color="k", marker="x", s=35, label="goal")
         ax.set(xlim=(low[0], high[0]), ylim=(low[1], high[1]), zlim=(low[2], high[2]))
-        ax.set_box_aspect(np.maximum(high - low, 1e-3), zoom=1.12)
+        extent = high - low  # a nearly flat path (the UR5's) keeps a readable height and its ticks apart
+        box = np.maximum(extent, 0.2 * extent.max() + 1e-3)
+        ax.set_box_aspect(box, zoom=1.12 if box[2] <= 0.5 * box[:2].max() else 0.95)  # a tall box zoomed less
+        for axis in (ax.xaxis, ax.yaxis, ax.zaxis):
+            axis.set_major_locator(matplotlib.ticker.MaxNLocator(5))
         ax.set_xlabel("x (m)", fontsize=8)
         ax.set_ylabel("y (m)", fontsize=8)
         ax.set_zlabel("z (m)", fontsize=8, labelpad=2)
         ax.tick_params(labelsize=7)
-        ax.legend(fontsize=8, loc="upper center", bbox_to_anchor=(0.5, 0.06), ncol=2, frameon=False)
+        ax.legend(fontsize=8, loc="upper center", bbox_to_anchor=(0.5, 0.02), ncol=2, frameon=False)
     figure.subplots_adjust(left=0.01, right=1 - 1.0 / figure.get_figwidth(), bottom=0.2, top=1.06, wspace=0.22)
     return save(figure, path)
