@@ -224,6 +224,8 @@ def _against(args) -> int:
 
     if args.scaling is not None:
         raise InputError("--against compares two revisions; --scaling times sweeps: one at a time")
+    if args.robot is not None:
+        raise InputError("--against times the gate's tasks (bench/perf/tasks.py); --robot is for plain perf")
     def given(value, default):
         return default if value is None else value
 
