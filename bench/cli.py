@@ -1,9 +1,9 @@
 """The ``trajbench`` command (also ``python -m bench``).
 
-Exit codes: 0 ok; 1 a regression or a failed check; 2 bad input (one line on stderr, no
-traceback); 3 the environment failed (one line: git missing, a worktree that cannot be made, a
-timing process that died); 130 interrupted by Ctrl-C (a sweep keeps its finished runs and
-``--resume`` continues).
+Exit codes (:data:`EXIT_CODES`): 0 ok; 1 a regression or a failed check; 2 bad input; 3 the
+environment failed (disk full, permission denied, workers or cluster lost, git missing, a worktree
+that cannot be made, a timing process that died); 130 interrupted by Ctrl-C (finished runs kept;
+``--resume`` continues). Every error is one line on stderr, no traceback.
 """
 
 from __future__ import annotations
@@ -15,14 +15,32 @@ import shlex
 import sys
 from pathlib import Path
 
-from bench.errors import EnvironmentFailure, InputError
+from bench.errors import (BAD_INPUT, ENVIRONMENT, INTERRUPTED, OK, REGRESSION, EnvironmentFailure,
+                          HarnessDefect, InputError)
 
-#: exit codes
-OK, REGRESSION, BAD_INPUT, ENVIRONMENT, INTERRUPTED = 0, 1, 2, 3, 130
+#: what each exit code means, as ``--help`` shows it
+EXIT_CODES = """exit codes:
+  0    ok
+  1    a regression (check), a failed check, or a defect trajbench found in itself
+  2    bad input: a suite file, an option, a results folder or file refused (one line on stderr)
+  3    the environment failed: disk full, permission denied, workers that cannot start, a
+       lost cluster, git or a worktree failing (stored runs are kept: --resume finishes the
+       sweep once the cause is gone)
+  130  interrupted (Ctrl-C); finished runs are kept, --resume continues"""
+
+
+class _Formatter(argparse.HelpFormatter):
+    """Wraps descriptions as usual; keeps the exit-code table (the epilog) as written."""
+
+    def _fill_text(self, text, width, indent):
+        return text if text == EXIT_CODES else super()._fill_text(text, width, indent)
 
 
 class _Parser(argparse.ArgumentParser):
-    """argparse with one-line errors (exit code 2)."""
+    """argparse with one-line errors (exit code 2) and the exit codes at the end of ``--help``."""
+
+    def __init__(self, *args, **kwargs):
+        super().__init__(*args, **{"formatter_class": _Formatter, "epilog": EXIT_CODES, **kwargs})
 
     def error(self, message):
         self.exit(BAD_INPUT, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
@@ -38,14 +56,27 @@ def main(argv: list[str] | None = None) -> int:
     try:
         return args.handler(args, shlex.join(["trajbench", *argv]))
     except (InputError, ValueError) as error:
-        print(f"trajbench {args.command}: error: {' '.join(str(error).split())}", file=sys.stderr)
-        return BAD_INPUT
-    except EnvironmentFailure as error:
-        print(f"trajbench {args.command}: error: {' '.join(str(error).split())}", file=sys.stderr)
-        return ENVIRONMENT
+        return _fail(args.command, error, BAD_INPUT)
+    except (EnvironmentFailure, OSError, MemoryError) as error:
+        return _fail(args.command, error, ENVIRONMENT)
+    except HarnessDefect as error:
+        return _fail(args.command, error, REGRESSION)
     except KeyboardInterrupt:  # outside a sweep (which handles it itself): nothing to keep
         print(f"trajbench {args.command}: interrupted", file=sys.stderr)
         return INTERRUPTED
+
+
+def _fail(command: str, error: BaseException, code: int) -> int:
+    """Print ``error`` as one line on stderr; returns ``code``."""
+    if isinstance(error, OSError) and not isinstance(error, EnvironmentFailure):
+        where = f"{error.filename}: " if error.filename else ""
+        text = f"{where}{error.strerror or error}"
+    elif isinstance(error, MemoryError):
+        text = f"out of memory{': ' + str(error) if str(error) else ''}"
+    else:
+        text = str(error)
+    print(f"trajbench {command}: error: {' '.join(text.split())}", file=sys.stderr)
+    return code
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -63,7 +94,7 @@ def build_parser() -> argparse.ArgumentParser:
                      "or a path to a .toml suite file")
     run.add_argument("--methods", metavar="A,B", type=_names,
                      help="only these method configs of the suite (labels or method names)")
-    run.add_argument("--seeds", metavar="N", type=_positive_int,
+    run.add_argument("--seeds", metavar="N", type=_seeds,
                      help="seeds 0..N-1 for stochastic methods (default: the suite's seeds)")
     run.add_argument("--out", metavar="DIR", type=Path, help="results folder (default reports/<suite name>)")
     run.add_argument("--quiet", action="store_true", help="no progress line or notes")
@@ -124,7 +155,7 @@ def build_parser() -> argparse.ArgumentParser:
                          "with each worker count of --workers, and the speed-up")
     scaling.add_argument("--workers", metavar="1,2", type=_counts, default=[1, 2],
                          help="worker counts to time, in order (default 1,2)")
-    scaling.add_argument("--seeds", metavar="N", type=_positive_int, help="seeds per stochastic method "
+    scaling.add_argument("--seeds", metavar="N", type=_seeds, help="seeds per stochastic method "
                          "(default: the suite's)")
     scaling.add_argument("--executor", choices=("local", "dask"), default="local",
                          help="the local process pool (default) or a Dask LocalCluster of that many workers")
@@ -340,6 +371,16 @@ def _bounded(convert, low: float, inclusive: bool, words: str):
 _positive_int = _bounded(int, 1, True, "a positive integer")
 _non_negative_int = _bounded(int, 0, True, "an integer >= 0")
 _positive_float = _bounded(float, 0.0, False, "a positive number")
+
+
+def _seeds(text: str) -> int:
+    """An argparse type: a positive number of seeds, at most ``bench.sweep.suite.MAX_SEEDS``."""
+    from bench.sweep.suite import MAX_SEEDS
+
+    seeds = _positive_int(text)
+    if seeds > MAX_SEEDS:
+        raise argparse.ArgumentTypeError(f"expected at most {MAX_SEEDS:,} seeds, got {text if len(text) < 30 else text[:27] + '...'}")
+    return seeds
 
 
 def _counts(text: str) -> list[int]:

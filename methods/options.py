@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import dataclasses
+import sys
 import typing
 
 
@@ -27,8 +28,22 @@ def build_options(options_class, given: dict):
         if name not in known:
             raise ValueError(f"unknown option {name!r}; known options: {', '.join(sorted(known)) or 'none'}")
         if not _matches(value, hints[name]):
-            raise ValueError(f"option {name!r}: expected {_describe(hints[name])}, got {value!r}")
+            raise ValueError(f"option {name!r}: expected {_describe(hints[name])}, got {_short(value)}")
     return options_class(**given)
+
+
+#: integers of options fit in 64 bits (what NumPy and the solvers take)
+_INT_RANGE = range(-2**63, 2**63)
+#: an integer given for a float option must fit a float
+_LARGEST_FLOAT = int(sys.float_info.max)
+
+
+def _short(value) -> str:
+    """``repr(value)`` for a message, an integer of more than 64 bits as its size."""
+    if isinstance(value, int) and not isinstance(value, bool) and value not in _INT_RANGE:
+        return f"an integer of about {int(value.bit_length() * 0.30103) + 1} digits (more than 64 bits)"
+    text = repr(value)
+    return text if len(text) <= 80 else text[:77] + "..."
 
 
 def _matches(value, hint) -> bool:
@@ -42,9 +57,9 @@ def _matches(value, hint) -> bool:
     if hint is type(None):
         return value is None
     if hint is float:
-        return isinstance(value, (int, float)) and not isinstance(value, bool)
+        return isinstance(value, (int, float)) and not isinstance(value, bool) and abs(value) <= _LARGEST_FLOAT
     if hint is int:
-        return isinstance(value, int) and not isinstance(value, bool)
+        return isinstance(value, int) and not isinstance(value, bool) and value in _INT_RANGE
     if isinstance(hint, type):
         return isinstance(value, hint)
     return True

@@ -38,7 +38,7 @@ from bench.judge import lower_bound
 from bench.sweep.metadata import METADATA_FILE, merge, sweep_metadata
 from bench.sweep.progress import Progress
 from bench.sweep.store import RESULTS_FILE, STORE_FILE, ResultStore
-from bench.sweep.suite import Suite
+from bench.sweep.suite import Suite, check_seeds, check_size
 
 #: default per-run time limit, s
 DEFAULT_TIME_LIMIT_S = 300.0
@@ -117,6 +117,7 @@ def run_sweep(suite: Suite, out_dir: Path, *, seeds: int | None = None, resume: 
     registry = dict(methods.REGISTRY if registry is None else registry)  # what the workers run
     seeds = suite.seeds if seeds is None else seeds
     _check_options(seeds, workers, time_limit_s, executor, address, resume, overwrite)
+    check_size(suite, seeds)
     if workers is None and address is None:
         workers = default_workers()
     out_dir = Path(out_dir)
@@ -200,8 +201,7 @@ def default_workers() -> int:
 
 
 def _check_options(seeds, workers, time_limit_s, executor, address, resume, overwrite) -> None:
-    if isinstance(seeds, bool) or not isinstance(seeds, int) or seeds < 1:
-        raise InputError(f"--seeds: expected a positive integer, got {seeds!r}")
+    check_seeds(seeds)
     if workers is not None and (isinstance(workers, bool) or not isinstance(workers, int) or workers < 0):
         raise InputError(f"--workers: expected an integer >= 0, got {workers!r}")
     if not (isinstance(time_limit_s, (int, float)) and time_limit_s > 0 and time_limit_s != float("inf")):

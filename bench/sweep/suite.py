@@ -8,9 +8,10 @@ robot's name or the path of a robot file, relative to the suite file), optional 
 ``[[methods]]`` (``name``, ``label`` and the method's options; default every registered method).
 The format in full, with an example: ``docs/harness.md#suite-files``.
 
-:func:`load_suite` validates everything a run would trip on (types, lengths, finite numbers,
-positive limits, the joint range, reachable poses, the robot, the method names and their
-options) and raises :class:`bench.errors.InputError` with ``file:line: message``.
+:func:`load_suite` validates everything a run would trip on (names, types, lengths, finite numbers,
+positive limits, the joint range, reachable poses, the robot, the method names, labels and their
+options, and the size of the sweep) and raises :class:`bench.errors.InputError` with
+``file:line: message``.
 """
 
 from __future__ import annotations
@@ -18,6 +19,7 @@ from __future__ import annotations
 import json
 import math
 import re
+import sys
 import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -32,8 +34,15 @@ from robots.transforms import from_xyz_rpy
 SUITES_DIR = Path(__file__).resolve().parents[1] / "suites"
 
 #: names of tasks, method labels and suites: they become parts of file names and run ids,
-#: whose parts are joined by "__"
-_SAFE_NAME = re.compile(r"[A-Za-z0-9.+-]+(?:_[A-Za-z0-9.+-]+)*")
+#: whose parts are joined by "__"; a letter or digit first (never "." or "..", never hidden)
+_SAFE_NAME = re.compile(r"[A-Za-z0-9][A-Za-z0-9.+-]*(?:_[A-Za-z0-9.+-]+)*")
+#: longest name: a run id (two names, a seed) and its temporary file stay within the 255 bytes of a file name
+MAX_NAME_LENGTH = 100
+#: most seeds per stochastic method (the suite's ``seeds`` and ``--seeds``)
+MAX_SEEDS = 100_000
+#: most tasks in a suite, and most runs in a sweep (tasks x method configs x seeds)
+MAX_TASKS = 10_000
+MAX_RUNS = 1_000_000
 
 _TOP_KEYS = ("name", "robot", "seeds", "description", "tasks", "methods")
 _LIMITS = ("velocity", "acceleration", "jerk")
@@ -46,6 +55,8 @@ _POSES = (("start_pose", "q_start", "q_goal"), ("goal_pose", "q_goal", "q_start"
 _UNITS = {"q_start": "rad", "q_goal": "rad", "velocity": "rad/s", "acceleration": "rad/s^2",
           "jerk": "rad/s^3"}
 _POSE_TEXT = "{ xyz = [x, y, z], rpy = [roll, pitch, yaw] } (m, rad)"
+#: an integer beyond this cannot become a float
+_LARGEST_FLOAT = int(sys.float_info.max)
 
 
 @dataclass(frozen=True)
@@ -138,6 +149,12 @@ class Suite:
         """The robots of the tasks, in order of first appearance."""
         return list(dict.fromkeys(task.robot for task in self.tasks))
 
+    def run_count(self, seeds: int | None = None) -> int:
+        """Runs of a sweep of this suite with ``seeds`` seeds per stochastic method (default the
+        suite's)."""
+        seeds = self.seeds if seeds is None else seeds
+        return len(self.tasks) * sum(seeds if method.stochastic else 1 for method in self.methods)
+
     def select_methods(self, wanted: list[str]) -> "Suite":
         """The suite restricted to the method configs whose label or name is in ``wanted``.
 
@@ -218,8 +235,10 @@ def parse_suite(text: str, source: str = "<suite>", registry: Mapping[str, type]
     robot_loader = _RobotLoader(source)
     robot_name = robot_loader.load(robot_name, lambda message: fail(message, key="robot"))
     seeds = data.get("seeds", 1)
-    if not isinstance(seeds, int) or isinstance(seeds, bool) or seeds < 1:
-        fail(f"seeds: expected a positive integer, got {seeds!r}", key="seeds")
+    try:
+        check_seeds(seeds, "seeds")
+    except InputError as error:
+        fail(str(error), key="seeds")
     if not isinstance(data.get("description", ""), str):
         fail("description: expected a string", key="description")
     tasks = _tasks(data.get("tasks"), robot_name, robot_loader, fail)
@@ -227,7 +246,52 @@ def parse_suite(text: str, source: str = "<suite>", registry: Mapping[str, type]
         methods = _methods(data["methods"], registry, fail)
     else:
         methods = default_methods(registry)
-    return Suite(name, robot_name, tasks, methods, seeds, source)
+    suite = Suite(name, robot_name, tasks, methods, seeds, source)
+    try:
+        check_size(suite)
+    except InputError as error:
+        fail(str(error), key="seeds")
+    return suite
+
+
+def check_seeds(seeds, what: str = "--seeds") -> int:
+    """``seeds`` if it is an integer in 1 .. :data:`MAX_SEEDS`.
+
+    Raises
+    ------
+    InputError
+        naming ``what`` otherwise.
+    """
+    if not isinstance(seeds, int) or isinstance(seeds, bool) or seeds < 1:
+        raise InputError(f"{what}: expected a positive integer, got {_short(seeds)}")
+    if seeds > MAX_SEEDS:
+        raise InputError(f"{what}: expected at most {MAX_SEEDS:,} seeds, got {_short(seeds)}")
+    return seeds
+
+
+def check_size(suite: Suite, seeds: int | None = None) -> int:
+    """The number of runs of a sweep of ``suite`` with ``seeds`` (default the suite's), if it is
+    at most :data:`MAX_RUNS`.
+
+    Raises
+    ------
+    InputError
+        otherwise, with the count.
+    """
+    runs = suite.run_count(seeds)
+    if runs > MAX_RUNS:
+        raise InputError(f"the sweep would have {runs:,} runs ({len(suite.tasks)} tasks x {len(suite.methods)} "
+                         f"method configs, {suite.seeds if seeds is None else seeds:,} seeds of each stochastic "
+                         f"one), more than the {MAX_RUNS:,} trajbench runs in one sweep")
+    return runs
+
+
+def _short(value) -> str:
+    """``repr(value)``, cut to 60 characters (an integer of thousands of digits as its size)."""
+    if isinstance(value, int) and not isinstance(value, bool) and value.bit_length() > 64:
+        return f"an integer of about {int(value.bit_length() * 0.30103) + 1} digits"
+    text = repr(value)
+    return text if len(text) <= 60 else text[:57] + "..."
 
 
 def default_methods(registry: Mapping[str, type]) -> tuple:
@@ -263,6 +327,8 @@ class _RobotLoader:
 def _tasks(entries, default_robot: str, robot_loader: _RobotLoader, fail) -> tuple:
     if entries is None:
         fail("no [[tasks]]: a suite needs at least one task")
+    if isinstance(entries, list) and len(entries) > MAX_TASKS:
+        fail(f"{len(entries):,} tasks: a suite holds at most {MAX_TASKS:,}", key="tasks")
     known = (*_TASK_KEYS, _TASK_ROBOT, *(pose_key for pose_key, _, _ in _POSES))
     tasks, seen = [], {}
     for index, entry, task_fail in _tables(entries, "tasks", fail):
@@ -342,7 +408,9 @@ def _numbers(value, length: int, what: str, unit: str, fail, key: str, each: str
         fail(f"{what}: expected a list of {length} numbers ({unit}), got {value!r}", key)
     for position, entry in enumerate(value, start=1):
         if isinstance(entry, bool) or not isinstance(entry, (int, float)):
-            fail(f"{what}: entry {position} is {entry!r}, expected a number ({unit})", key)
+            fail(f"{what}: entry {position} is {_short(entry)}, expected a number ({unit})", key)
+        if isinstance(entry, int) and abs(entry) > _LARGEST_FLOAT:
+            fail(f"{what}: entry {position} is {_short(entry)}, too large for a number ({unit})", key)
     if len(value) != length:
         fail(f"{what}: expected {length} numbers ({each}), got {len(value)}", key)
     return value
@@ -362,6 +430,9 @@ def _methods(entries, registry, fail) -> tuple:
         if label in seen:
             method_fail(f"method label {label!r} appears twice (first as method {seen[label] + 1}); "
                         "give each configuration its own label", "label" if "label" in entry else "name")
+        if label != name and label in registry:
+            method_fail(f"method {name!r}: label {label!r} is the name of another method (--methods {label} "
+                        "would select both); choose another label", "label")
         seen[label] = index
         options = {key: value for key, value in entry.items() if key not in ("name", "label")}
         for key, value in options.items():
@@ -373,6 +444,8 @@ def _methods(entries, registry, fail) -> tuple:
         except (ValueError, TypeError) as error:
             named = re.search(r"option '([^']+)'", str(error))
             method_fail(f"method {label!r}: {error}", named.group(1) if named else None)
+        except Exception as error:  # a plugin's constructor: its failure is still about these options
+            method_fail(f"method {label!r}: cannot be built with these options: {type(error).__name__}: {error}")
         configs.append(MethodConfig(label, name, options, bool(planner.stochastic)))
     return tuple(configs)
 
@@ -404,9 +477,11 @@ def _required_name(table: dict, key: str, what: str, fail) -> str:
     value = table.get(key)
     if value is None:
         fail(f"{what}: missing {key} = \"...\"")
-    if not isinstance(value, str) or not _SAFE_NAME.fullmatch(value):
-        fail(f"{what}: expected letters, digits, '.', '+', '-' and single '_' (it becomes part of "
-             f"file names), got {value!r}", key=key)
+    if not isinstance(value, str) or not _SAFE_NAME.fullmatch(value) or len(value) > MAX_NAME_LENGTH:
+        fail(f"{what}: expected 1 to {MAX_NAME_LENGTH} letters, digits, '.', '+', '-' and single '_', a letter "
+             f"or digit first (it becomes part of file names), got {_short(value)}"
+             + (f" ({len(value)} characters)" if isinstance(value, str) and len(value) > MAX_NAME_LENGTH else ""),
+             key=key)
     return value
 
 
@@ -458,5 +533,5 @@ class _KeyLines:
         return 1
 
 
-__all__ = ["MethodConfig", "Suite", "TaskSpec", "bundled_suites", "default_methods", "load_suite",
-           "parse_suite"]
+__all__ = ["MAX_NAME_LENGTH", "MAX_RUNS", "MAX_SEEDS", "MAX_TASKS", "MethodConfig", "Suite", "TaskSpec",
+           "bundled_suites", "check_seeds", "check_size", "default_methods", "load_suite", "parse_suite"]

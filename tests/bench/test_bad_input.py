@@ -82,6 +82,32 @@ CASES = [
      "argument --time-limit: expected a positive number, got '0'"),
     ("--executor dask without Dask", with_methods(PAPER_SUITE, RUCKIG), ["run", "SUITE", "--executor", "dask"],
      "--executor dask needs Dask, which is not installed"),
+    # names become file names: 1 to 100 safe characters, never "." or ".."
+    ("a 230-character task name", PAPER_SUITE.replace('name = "table4"', f'name = "{"x" * 230}"'), ["run", "SUITE"],
+     "SUITE:5: task 1: name: expected 1 to 100 letters, digits, '.', '+', '-' and single '_', a letter or digit "
+     "first (it becomes part of file names), got 'xxxx"),
+    ("a suite named ..", PAPER_SUITE.replace('name = "t"', 'name = ".."'), ["run", "SUITE"],
+     "SUITE:1: suite name: expected 1 to 100 letters"),
+    ("a label named .", with_methods(PAPER_SUITE, 'name = "ruckig"\nlabel = "."'), ["run", "SUITE"],
+     "SUITE:11: method 'ruckig': label: expected 1 to 100 letters"),
+    # numbers and counts are bounded at validation
+    ("a 400-digit integer", PAPER_SUITE.replace("q_start = [0.5236,", f"q_start = [1{'0' * 400},"), ["run", "SUITE"],
+     "SUITE:6: task 'table4': q_start: entry 1 is an integer of about 401 digits, too large for a number (rad)"),
+    ("a 400-digit option", with_methods(PAPER_SUITE, f'name = "bspline-ga"\npopulation = 1{"0" * 400}'), ["run", "SUITE"],
+     "SUITE:11: method 'bspline-ga': option 'population': expected int, got an integer of about 401 digits"),
+    ("seeds = 10^12 in the file", with_methods(PAPER_SUITE.replace('robot = "aubo_i5"', 'robot = "aubo_i5"\nseeds = '
+                                                                   '1000000000000'), RUCKIG), ["run", "SUITE"],
+     "SUITE:3: seeds: expected at most 100,000 seeds, got 1000000000000"),
+    ("--seeds 10^12", with_methods(PAPER_SUITE, RUCKIG), ["run", "SUITE", "--seeds", "1000000000000"],
+     "argument --seeds: expected at most 100,000 seeds, got 1000000000000"),
+    ("a sweep of over a million runs", with_methods(PAPER_SUITE, *(f'name = "bspline-ga"\nlabel = "ga-{n}"'
+                                                                   for n in range(11))), ["run", "SUITE", "--seeds", "100000"],
+     "the sweep would have 1,100,000 runs (1 tasks x 11 method configs, 100,000 seeds of each stochastic one), "
+     "more than the 1,000,000 trajbench runs in one sweep"),
+    # a label is never another method's name (--methods would select both)
+    ("a label that is another method's name", with_methods(PAPER_SUITE, 'name = "ruckig"\nlabel = "poly5"',
+                                                           'name = "poly5"'), ["run", "SUITE", "--methods", "poly5"],
+     "SUITE:11: method 'ruckig': label 'poly5' is the name of another method (--methods poly5 would select both)"),
     ("check on a text file", None, ["check", "FILE", "FILE"], "FILE:1: not a JSON line of results"),
     ("check on a folder without results", None, ["check", "OUT", "OUT"], "OUT: no results here"),
 ]
