@@ -88,8 +88,9 @@ def build_parser() -> argparse.ArgumentParser:
     run = commands.add_parser("run", help="run a suite into a results folder", description=(
         "Run every task x method config x seed of SUITE, judge each trajectory, store each row "
         "as it finishes (DIR/results.sqlite), then write DIR/results.jsonl, metadata.json, "
-        "trajectories/*.npz and report.md. A DIR that already holds results is refused unless "
-        "--resume or --overwrite. Exit code 130 after Ctrl-C (finished runs are kept)."))
+        "trajectories/*.npz and report.md. A DIR that already holds results (results.sqlite, results.jsonl, "
+        "metadata.json, report.md or trajectories/) is refused unless --resume or --overwrite; --overwrite "
+        "removes only trajbench's own files, once the new sweep has stored a run."))
     run.add_argument("suite", metavar="SUITE", help="a bundled suite (paper, random, segments, ...) "
                      "or a path to a .toml suite file")
     run.add_argument("--methods", metavar="A,B", type=_names,
@@ -103,12 +104,16 @@ def build_parser() -> argparse.ArgumentParser:
     group = run.add_mutually_exclusive_group()
     group.add_argument("--resume", action="store_true",
                        help="continue the sweep stored in DIR, skipping the runs it holds")
-    group.add_argument("--overwrite", action="store_true", help="discard the results in DIR first")
+    group.add_argument("--overwrite", action="store_true", help="discard trajbench's results in DIR (nothing else)")
     run.add_argument("--workers", metavar="N", type=_non_negative_int,
                      help="worker processes (default: one per core; 0 runs in this process, "
                           "without a time limit); with --executor dask, those of the LocalCluster")
     run.add_argument("--time-limit", metavar="S", type=_positive_float, default=300.0,
-                     help="seconds per run before it is stopped and recorded as a timeout (default 300)")
+                     help="seconds of planning per run before it is stopped and recorded as a timeout "
+                          "(default 300; judging is not counted)")
+    run.add_argument("--judge-time-limit", metavar="S", type=_positive_float, default=600.0,
+                     help="seconds to judge a planned run and write its trajectory file before it is stopped "
+                          "and recorded as unjudged (default 600)")
     run.add_argument("--executor", choices=("local", "dask"), default="local",
                      help="where runs execute: a process pool on this machine (local, the default) or a "
                           "Dask cluster (dask; pip install \"trajbench[dask]\")")
@@ -118,8 +123,10 @@ def build_parser() -> argparse.ArgumentParser:
     run.set_defaults(handler=_run)
 
     report = commands.add_parser("report", help="re-render the report of a results folder", description=(
-        "Re-export DIR/results.jsonl from the store (when DIR has one) and render DIR/report.md "
-        "and DIR/figures/*.png without running anything."))
+        "Render DIR/report.md and DIR/figures/*.png from the stored results without running anything. "
+        "It never deletes or changes a stored run: when DIR/results.sqlite holds runs that DIR/results.jsonl "
+        "lacks (a sweep stopped before exporting them), results.jsonl is brought up to date; a store "
+        "that is damaged, not trajbench's, or does not hold every run of results.jsonl is refused."))
     report.add_argument("out_dir", metavar="DIR", type=Path, help="a results folder")
     report.set_defaults(handler=_report)
 
@@ -205,7 +212,8 @@ def _run(args, command: str) -> int:
     out_dir = args.out if args.out is not None else Path("reports") / suite.name
     summary = run_sweep(suite, out_dir, seeds=args.seeds, resume=args.resume, overwrite=args.overwrite,
                         workers=args.workers, time_limit_s=args.time_limit, executor=args.executor,
-                        address=args.address, quiet=args.quiet, command=command)
+                        address=args.address, quiet=args.quiet, command=command,
+                        judge_time_limit_s=args.judge_time_limit)
     if summary.interrupted:
         print(f"trajbench: interrupted; {summary.describe()}. Run the same command with --resume "
               "to finish the sweep.", file=sys.stderr)
@@ -221,13 +229,11 @@ def _run(args, command: str) -> int:
 
 def _report(args, command: str) -> int:
     from bench.report.document import render
-    from bench.sweep.store import STORE_FILE, ResultStore
+    from bench.sweep.folder import export_store
 
     if not args.out_dir.is_dir():
         raise InputError(f"{args.out_dir}: not a results folder")
-    if (args.out_dir / STORE_FILE).is_file():
-        with ResultStore(args.out_dir) as store:
-            store.export(args.out_dir)
+    export_store(args.out_dir)
     print(render(args.out_dir))
     return OK
 

@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 import ruckig
 
+from bench.judge.kinematic import RELATIVE_TOLERANCE
 from methods.problem import Problem
 
 
@@ -52,3 +53,15 @@ def _first_line(error: Exception) -> str:
     """The first non-empty line of Ruckig's message, without its tag and its dump of the input."""
     lines = [line.strip() for line in str(error).splitlines() if line.strip()]
     return lines[0].removeprefix("[ruckig] ").removesuffix(" input:") if lines else type(error).__name__
+
+
+#: how far below the certified bound a judge-feasible duration can fall, relative: the judge
+#: accepts limits exceeded by its tolerance (a time scale of 1 / (1 + tol)) and end positions
+#: within tol of each joint's move (a move shorter by tol), together at most 2 tol
+BOUND_TOLERANCE = 2 * RELATIVE_TOLERANCE
+
+
+def below_bound(duration_s: float, bound_s: float) -> bool:
+    """Whether a judge-feasible duration (s) is below the certified bound (s) by more than the
+    judge's tolerances allow: a defect of the judge or of the bound, never a result."""
+    return duration_s < bound_s * (1 - BOUND_TOLERANCE)

@@ -22,11 +22,11 @@ from bench.report.aggregate import median_duration_run, method_aggregate, spread
 from bench.report.confidence import median_interval, sign_test, wilson_interval
 from bench.report.pairing import nlp_labels, nlp_partner, option, per_seed_excess
 from bench.report.per_robot import robots_section
+from bench.sweep.files import write_atomic
+from bench.sweep.folder import FIGURES_DIR, REPORT_FILE
 from bench.sweep.results_file import STATUSES, ResultSet
 from bench.sweep.trajectory_file import read_npz
 
-REPORT_FILE = "report.md"
-FIGURES_DIR = "figures"
 
 #: the task of the paper's experiments (sec. 6.2)
 PAPER_TASK = "table4"
@@ -145,7 +145,7 @@ def render(out_dir: Path) -> Path:
         report.failures(),
     ]
     path = results.folder / REPORT_FILE
-    path.write_text("\n\n".join(s for s in sections if s) + "\n", encoding="utf-8")
+    write_atomic(path, "\n\n".join(s for s in sections if s) + "\n")
     return path
 
 

@@ -54,6 +54,7 @@ STATUS_DESCRIPTIONS = {
     "infeasible": "infeasible (the judge rejected the motion)",
     "failed": "failed (no motion)",
     "timeout": "timeout (stopped at the time limit)",
+    "unjudged": "unjudged (planned in time, judging it took longer than its limit)",
 }
 
 #: the SQL type of every column that is not REAL
@@ -153,14 +154,15 @@ def _check_destination(path: Path) -> bool:
 
 
 def _write_status_enum(connection: sqlite3.Connection, path: Path) -> None:
-    """Insert the ``status`` enum, or check that the file's is the same one."""
+    """Insert the ``status`` enum, or check that the file's is the same one (or its beginning: the
+    statuses added since are appended)."""
     wanted = [(value, STATUS_DESCRIPTIONS[status]) for value, status in enumerate(STATUSES)]
-    present = connection.execute("SELECT value, description FROM enums WHERE name = 'status' ORDER BY value").fetchall()
-    if not present:
-        connection.executemany("INSERT INTO enums VALUES ('status', ?, ?)", wanted)
-    elif [tuple(row) for row in present] != wanted:
+    present = [tuple(row) for row in connection.execute(
+        "SELECT value, description FROM enums WHERE name = 'status' ORDER BY value")]
+    if present != wanted[:len(present)]:
         raise InputError(f"--planner-arena {path}: its 'status' enum is not trajbench's (another tool's "
                          "database?); refusing to mix them")
+    connection.executemany("INSERT INTO enums VALUES ('status', ?, ?)", wanted[len(present):])
 
 
 def _append(connection: sqlite3.Connection, results: ResultSet) -> ExportSummary:

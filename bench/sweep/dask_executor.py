@@ -6,7 +6,8 @@ started on 127.0.0.1 for the run; with ``address`` (``HOST:PORT``) the runs go t
 cluster, whose workers run ``--nthreads 1 --preload bench.sweep.worker``. Like
 :class:`bench.sweep.executor.LocalExecutor` it yields each run as it finishes; at most one run
 per worker thread is out at a time, so a lost worker costs only its run in flight. A run past
-the time limit becomes a ``timeout`` and its worker is restarted by its nanny. Failures of the
+the time limit of planning becomes a ``timeout`` (past the judging limit, once a worker has
+reported it planned, ``unjudged``) and its worker is restarted by its nanny. Failures of the
 cluster (a lost scheduler, workers that cannot unpickle a run) stop the sweep with
 :class:`ClusterError`, never a method's row; the stored runs are kept for ``--resume``.
 
@@ -21,14 +22,15 @@ import pickle
 import queue
 import re
 import signal
+import sys
 import time
 import uuid
 from collections import deque
 from contextlib import suppress
 from typing import Iterator, Mapping, Sequence
 
-from bench.errors import InputError
-from bench.sweep.executor import ExecutorError
+from bench.errors import EnvironmentFailure, InputError
+from bench.sweep.executor import JUDGE_TIME_LIMIT_S, ExecutorError
 from bench.sweep.jobs import RunJob, RunResult
 from bench.sweep.worker import describe, execute
 
@@ -44,6 +46,8 @@ PLANNERS = "bench.sweep.worker"
 POLL_S = 0.5
 #: s to wait for a cluster without workers to get one, before giving up
 NO_WORKERS_TIMEOUT_S = 120.0
+#: the Dask event topic on which a worker reports that a run is planned (its judging limit starts)
+PLANNED_TOPIC = "trajbench-planned"
 
 _ADDRESS = re.compile(r"(?:[a-z]+://)?(?:\[[0-9A-Fa-f:.]+\]|[^\s:/\[\]]+):(\d{1,5})")
 
@@ -83,27 +87,32 @@ class DaskExecutor:
 
     Parameters
     ----------
-    time_limit_s : float > 0, s per run, counted from when it is handed to the cluster
+    time_limit_s : float > 0, s of planning per run, counted from when it is handed to the cluster
     registry : method name -> planner class, sent with each run (classes are pickled by
         reference: they must be importable on the workers); default: the workers'
         ``methods.REGISTRY``
     workers : int >= 1, worker processes of the LocalCluster started when ``address`` is None
     address : ``HOST:PORT`` of a running scheduler, or None
+    judge_time_limit_s : float > 0, s to judge a run once its worker reports it planned
 
     Raises
     ------
     InputError
-        on entry, when Dask is missing, the scheduler cannot be reached, or the workers cannot
-        import trajbench.
+        on entry, when Dask is missing.
+    EnvironmentFailure
+        on entry, when the scheduler cannot be reached or the workers cannot import trajbench.
     """
 
     def __init__(self, time_limit_s: float, registry: Mapping[str, type] | None = None, *,
-                 workers: int | None = None, address: str | None = None):
+                 workers: int | None = None, address: str | None = None,
+                 judge_time_limit_s: float = JUDGE_TIME_LIMIT_S):
         if address is None and (workers is None or workers < 1):
             raise ValueError(f"a LocalCluster needs workers >= 1, got {workers}")
-        if not time_limit_s > 0:
-            raise ValueError(f"the time limit must be > 0 s, got {time_limit_s}")
+        if not time_limit_s > 0 or not judge_time_limit_s > 0:
+            raise ValueError(f"the time limits must be > 0 s, got {time_limit_s} and {judge_time_limit_s}")
         self.time_limit_s = float(time_limit_s)
+        self.judge_time_limit_s = float(judge_time_limit_s)
+        self._planned: queue.SimpleQueue = queue.SimpleQueue()  # (time, {key, planning_time_s}) events
         self.workers = workers
         self.address = None if address is None else check_address(address)
         self._registry = dict(registry) if registry is not None else None
@@ -124,6 +133,7 @@ class DaskExecutor:
             else:
                 self._client = _connect(distributed, self.address)
             _check_workers(self._client, self.address)
+            self._client.subscribe_topic(PLANNED_TOPIC, self._planned.put)
         except BaseException:
             self._close()
             raise
@@ -140,22 +150,22 @@ class DaskExecutor:
 
     def run(self, jobs: Sequence[RunJob]) -> Iterator:
         pending = deque(jobs)
-        in_flight: dict = {}  # future -> (job, time it was handed out)
+        in_flight: dict = {}  # future -> _Flight
         done: queue.SimpleQueue = queue.SimpleQueue()  # futures, as they finish
         try:
             while pending or in_flight:
                 self._hand_out(pending, in_flight, done)
-                future = _next_done(done, in_flight, self.time_limit_s, POLL_S if pending else None)
+                future = _next_done(done, in_flight)
+                self._note_planned(in_flight)
                 if future is not None:
-                    job, submitted = in_flight.pop(future)
-                    result = _finished(future, job, time.monotonic() - submitted)
+                    flight = in_flight.pop(future)
+                    result = _finished(future, flight.job, flight.elapsed())
                     future.release()
                     self._hand_out(pending, in_flight, done)  # the next run computes while this one is stored
                     yield result
                 now = time.monotonic()
-                overdue = [(future, job, now - submitted) for future, (job, submitted) in in_flight.items()
-                           if now >= submitted + self.time_limit_s]
-                for future, _, _ in overdue:
+                overdue = [(future, flight) for future, flight in in_flight.items() if now >= flight.deadline]
+                for future, _ in overdue:
                     del in_flight[future]
                 yield from self._stop(overdue)
         except OSError as error:  # the connection to the scheduler is lost
@@ -182,17 +192,29 @@ class DaskExecutor:
             future = self._client.submit(_execute_pickled, pickle.dumps((job, self._registry)), pure=False,
                                          key=f"trajbench-{job.run_id}-{uuid.uuid4().hex}")
             future.add_done_callback(done.put)
-            in_flight[future] = (job, time.monotonic())
+            in_flight[future] = _Flight(job, time.monotonic() + self.time_limit_s)
+
+    def _note_planned(self, in_flight: dict) -> None:
+        """Start the judging limit of the runs whose workers reported them planned."""
+        by_key = {future.key: flight for future, flight in in_flight.items()}
+        while True:
+            try:
+                _, message = self._planned.get_nowait()
+            except queue.Empty:
+                return
+            flight = by_key.get(message.get("key")) if isinstance(message, dict) else None
+            if flight is not None:
+                flight.planned(message["planning_time_s"], self.judge_time_limit_s)
 
     def _stop(self, overdue: list) -> Iterator:
-        """A ``timeout`` row for each (future, job, elapsed s) past the limit; cancel them and
-        restart the workers running them (together: each restart takes a few seconds)."""
+        """A ``timeout`` (or ``unjudged``) row for each (future, flight) past its limit; cancel
+        them and restart the workers running them (together: each restart takes a few seconds)."""
         if not overdue:
             return
         processing = self._client.processing()
         holders = {future: next((w for w, keys in processing.items() if future.key in keys), None)
-                   for future, _, _ in overdue}
-        self._client.cancel([future for future, _, _ in overdue], force=True)
+                   for future, _ in overdue}
+        self._client.cancel([future for future, _ in overdue], force=True)
         workers = sorted({worker for worker in holders.values() if worker is not None})
         states = {}
         if workers:
@@ -200,10 +222,15 @@ class DaskExecutor:
                 states = self._client.restart_workers(workers, timeout=RESTART_TIMEOUT_S, raise_for_error=False)
             except Exception as error:  # the rows stand; say what happened
                 states = dict.fromkeys(workers, describe(error))
-        for future, job, elapsed_s in overdue:
-            message = (f"no result within the time limit of {self.time_limit_s:g} s; the run was "
-                       f"{_stop_outcome(states.get(holders[future]) if holders[future] else None)}")
-            yield RunResult(job.row("timeout", elapsed_s, message=message))
+        for future, flight in overdue:
+            outcome = _stop_outcome(states.get(holders[future]) if holders[future] else None)
+            if flight.planning_time_s is None:
+                yield RunResult(flight.job.row("timeout", flight.elapsed(), message=(
+                    f"no result within the time limit of {self.time_limit_s:g} s; the run was {outcome}")))
+            else:
+                yield RunResult(flight.job.row("unjudged", flight.planning_time_s, message=(
+                    f"planned in {flight.planning_time_s:.3g} s, but judging its trajectory (and writing its file) "
+                    f"took longer than the judging limit of {self.judge_time_limit_s:g} s; the run was {outcome}")))
 
     def _threads(self) -> int:
         return sum(self._client.nthreads().values())
@@ -229,14 +256,32 @@ def _stop_outcome(state: str | None) -> str:
         state, f"cancelled; its Dask worker could not be restarted ({state}) and may still be computing it")
 
 
-def _next_done(done: queue.SimpleQueue, in_flight: dict, time_limit_s: float, poll_s: float | None):
+class _Flight:
+    """A run handed to the cluster: its job, when, its deadline, and its planning time once its
+    worker reported it planned."""
+
+    def __init__(self, job: RunJob, deadline: float):
+        self.job = job
+        self.submitted = time.monotonic()
+        self.deadline = deadline
+        self.planning_time_s: float | None = None
+
+    def planned(self, planning_time_s: float, judge_time_limit_s: float) -> None:
+        self.planning_time_s = planning_time_s
+        self.deadline = time.monotonic() + judge_time_limit_s
+
+    def elapsed(self) -> float:
+        return time.monotonic() - self.submitted
+
+
+def _next_done(done: queue.SimpleQueue, in_flight: dict):
     """The next future of ``in_flight`` to finish, or None once the earliest deadline (or
-    ``poll_s``) passes. Futures that finish after they were given up (cancelled) are skipped."""
+    :data:`POLL_S`: workers may have joined, runs may have been planned) passes. Futures that
+    finish after they were given up (cancelled) are skipped."""
     while in_flight:
-        first = min(submitted for _, submitted in in_flight.values())
-        timeout = max(first + time_limit_s - time.monotonic(), 0.0)
+        timeout = max(min(flight.deadline for flight in in_flight.values()) - time.monotonic(), 0.0)
         try:
-            future = done.get(timeout=timeout if poll_s is None else min(timeout, poll_s))
+            future = done.get(timeout=min(timeout, POLL_S))
         except queue.Empty:
             return None
         if future in in_flight:
@@ -251,7 +296,15 @@ class ClusterError(ExecutorError):
 def _execute_pickled(payload: bytes) -> RunResult:
     """What a Dask worker runs: :func:`bench.sweep.worker.execute` of the pickled (job, registry)."""
     job, registry = pickle.loads(payload)
-    return execute(job, registry)
+    return execute(job, registry, on_planned=_report_planned, interruptible=False)
+
+
+def _report_planned(planning_time_s: float) -> None:
+    """Tell the runner (an event on :data:`PLANNED_TOPIC`) that this worker's run is planned."""
+    from distributed import get_worker
+
+    worker = get_worker()
+    worker.log_event(PLANNED_TOPIC, {"key": worker.get_current_task(), "planning_time_s": planning_time_s})
 
 
 def _finished(future, job: RunJob, elapsed_s: float) -> RunResult:
@@ -280,18 +333,36 @@ def _finished(future, job: RunJob, elapsed_s: float) -> RunResult:
 def _local_cluster(distributed, workers: int):
     import dask
 
+    _quiet_resource_tracker()
     with dask.config.set({"distributed.scheduler.allowed-failures": 0}):
         return distributed.LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
                                         host="127.0.0.1", dashboard_address=None, preload=[__name__],
+                                        scheduler_kwargs={"dashboard_address": ":0"},  # its health routes: any free port
                                         silence_logs=logging.CRITICAL)
+
+
+def _quiet_resource_tracker() -> None:
+    """Start multiprocessing's resource tracker (a helper process of the runner) with its
+    "leaked semaphore" warning filtered: when the runner is killed, the tracker cleans up the
+    LocalCluster's semaphores, and the user, who killed it, needs no warning about that. (The
+    tracker takes its warning filters from ``sys.warnoptions`` when it starts.)"""
+    from multiprocessing import resource_tracker
+
+    if _TRACKER_WARNING not in sys.warnoptions:
+        sys.warnoptions.append(_TRACKER_WARNING)
+    resource_tracker.ensure_running()
+
+
+#: the warning filter of :func:`_quiet_resource_tracker`
+_TRACKER_WARNING = "ignore:resource_tracker:UserWarning"
 
 
 def _connect(distributed, address: str):
     try:
         return distributed.Client(address, timeout=CONNECT_TIMEOUT_S, set_as_default=False)
     except (OSError, TimeoutError) as error:
-        raise InputError(f"--address {address}: cannot reach a Dask scheduler there "
-                         f"({' '.join(str(error).split()) or type(error).__name__})") from None
+        raise EnvironmentFailure(f"--address {address}: cannot reach a Dask scheduler there "
+                                 f"({' '.join(str(error).split()) or type(error).__name__})") from None
 
 
 def _check_workers(client, address: str | None) -> None:
@@ -300,8 +371,8 @@ def _check_workers(client, address: str | None) -> None:
         client.run(_import_planners)
     except Exception as error:
         where = f"at {address}" if address else "of the LocalCluster"
-        raise InputError(f"the Dask workers {where} cannot import trajbench's planners "
-                         f"({describe(error)}); install trajbench on them") from None
+        raise EnvironmentFailure(f"the Dask workers {where} cannot import trajbench's planners "
+                                 f"({describe(error)}); install trajbench on them") from None
 
 
 def _import_planners() -> None:

@@ -12,7 +12,12 @@ go on (not a method's fault) raises :class:`ExecutorError`.
 - :class:`LocalExecutor` keeps a pool of long-lived worker processes (each imports the
   planners once), sends each a run at a time (its next one as soon as it hands a result
   back, so it computes while the runner stores), kills and replaces a worker past the time
-  limit (the run becomes a ``timeout`` row) or one that died (a ``failed`` row), and goes on.
+  limit of planning (the run becomes a ``timeout`` row) or of judging (``unjudged``), or one
+  that died (a ``failed`` row), and goes on.
+
+The time limit bounds ``plan`` alone: a worker reports when planning is done, and from then
+the judging limit (:data:`JUDGE_TIME_LIMIT_S` by default, generous) bounds judging the
+trajectory and encoding its file.
 - :class:`bench.sweep.dask_executor.DaskExecutor` (``--executor dask``) does the same on a Dask
   cluster.
 """
@@ -22,6 +27,7 @@ from __future__ import annotations
 import multiprocessing
 import multiprocessing.connection
 import os
+import pickle
 import signal
 import threading
 import time
@@ -38,6 +44,9 @@ START_METHOD = "forkserver"
 PRELOAD = ["bench.sweep.worker"]
 #: s a worker gets to finish after it is asked to stop, before it is killed
 _STOP_GRACE_S = 5.0
+#: default s to judge a run and encode its trajectory file once it is planned (the judge takes
+#: trajectories up to an hour long: a few million samples)
+JUDGE_TIME_LIMIT_S = 600.0
 
 
 class InProcessExecutor:
@@ -78,21 +87,23 @@ class LocalExecutor:
     Parameters
     ----------
     workers : int >= 1, processes (at most one per job is started)
-    time_limit_s : float > 0, s, per run, counted from when the run is handed to a worker
+    time_limit_s : float > 0, s of planning per run, counted from when the run is handed to a worker
     registry : method name -> planner class, sent to each worker (classes are pickled by
         reference: they must be importable there); default: each worker uses
         ``methods.REGISTRY``
     start_method : multiprocessing start method ("forkserver" or "spawn")
+    judge_time_limit_s : float > 0, s to judge a run once it is planned
     """
 
     def __init__(self, workers: int, time_limit_s: float, registry: Mapping[str, type] | None = None,
-                 start_method: str = START_METHOD):
+                 start_method: str = START_METHOD, judge_time_limit_s: float = JUDGE_TIME_LIMIT_S):
         if workers < 1:
             raise ValueError(f"workers must be >= 1, got {workers}")
-        if not time_limit_s > 0:
-            raise ValueError(f"the time limit must be > 0 s, got {time_limit_s}")
+        if not time_limit_s > 0 or not judge_time_limit_s > 0:
+            raise ValueError(f"the time limits must be > 0 s, got {time_limit_s} and {judge_time_limit_s}")
         self.workers = workers
         self.time_limit_s = float(time_limit_s)
+        self.judge_time_limit_s = float(judge_time_limit_s)
         self._registry = dict(registry) if registry is not None else None
         self._context = multiprocessing.get_context(start_method)
         if start_method == "forkserver":
@@ -135,6 +146,8 @@ class LocalExecutor:
                     worker.ready = True
                 elif kind == "error":
                     raise WorkerStartError(f"a worker process could not start: {payload}")
+                elif kind == "planned":
+                    worker.planned(payload, self.judge_time_limit_s)
                 else:
                     worker.job = None
                     if pending:  # its next run first, so that it computes while the result is stored
@@ -142,26 +155,29 @@ class LocalExecutor:
                     yield payload
             elif not worker.process.is_alive():
                 if not worker.ready:
-                    raise WorkerStartError(f"a worker process exited while starting "
-                                           f"(exit code {worker.process.exitcode})")
-                job, elapsed = worker.job, worker.elapsed()
+                    raise WorkerStartError(f"a worker process exited while starting ({_exit_text(worker.process)})")
+                job, planning_time_s = worker.job, worker.planning_time_s
+                elapsed = worker.elapsed() if planning_time_s is None else planning_time_s
                 self._replace(worker, pending)
                 if job:
-                    yield _unfinished(job, "failed", elapsed,
-                                      f"the worker process died while running it (exit code "
-                                      f"{worker.process.exitcode}): the method crashed the interpreter")
+                    when = "while running it" if planning_time_s is None else "while its trajectory was judged"
+                    yield _unfinished(job, "failed", elapsed, f"the worker process died {when} "
+                                                              f"({_exit_text(worker.process)}): {_death(worker.process)}")
             elif worker.job and time.monotonic() >= worker.deadline:
-                job, elapsed = worker.job, worker.elapsed()
+                job, planning_time_s, elapsed = worker.job, worker.planning_time_s, worker.elapsed()
                 worker.process.kill()
                 worker.process.join()
                 self._replace(worker, pending)
-                yield _unfinished(job, "timeout", elapsed,
-                                  f"no result within the time limit of {self.time_limit_s:g} s; the "
-                                  f"worker was killed")
+                if planning_time_s is None:
+                    yield _unfinished(job, "timeout", elapsed, f"no result within the time limit of "
+                                                               f"{self.time_limit_s:g} s; the worker was killed")
+                else:
+                    yield _unfinished(job, "unjudged", planning_time_s, _unjudged(planning_time_s,
+                                                                                   self.judge_time_limit_s))
 
     def _start_worker(self) -> "_Worker":
         parent_end, child_end = self._context.Pipe()
-        process = self._context.Process(target=_serve, args=(child_end, self._registry, os.getpid()),
+        process = self._context.Process(target=_serve, args=(child_end, pickle.dumps(self._registry), os.getpid()),
                                         daemon=True, name="trajbench-worker")
         process.start()
         child_end.close()
@@ -199,17 +215,22 @@ class _Worker:
         self.conn = conn
         self.ready = False
         self.job: RunJob | None = None
+        self.planning_time_s: float | None = None  # once the worker says its run is planned
+        self.deadline = 0.0
         self._time_limit_s = time_limit_s
         self._started = 0.0
 
     def assign(self, job: RunJob) -> None:
         self.conn.send(job)
         self.job = job
+        self.planning_time_s = None
         self._started = time.monotonic()
+        self.deadline = self._started + self._time_limit_s
 
-    @property
-    def deadline(self) -> float:
-        return self._started + self._time_limit_s
+    def planned(self, planning_time_s: float, judge_time_limit_s: float) -> None:
+        """Its run is planned (in ``planning_time_s``): judging has ``judge_time_limit_s`` from now."""
+        self.planning_time_s = planning_time_s
+        self.deadline = time.monotonic() + judge_time_limit_s
 
     def elapsed(self) -> float:
         return time.monotonic() - self._started
@@ -226,24 +247,53 @@ def _unfinished(job: RunJob, status: str, elapsed_s: float, message: str) -> Run
     return RunResult(job.row(status, elapsed_s, message=message))
 
 
-def _serve(conn, registry, runner_pid: int) -> None:
-    """A worker process: import the planners, then run jobs from ``conn`` until told to stop."""
+def _unjudged(planning_time_s: float, judge_time_limit_s: float) -> str:
+    """The message of a run planned in time whose judging took too long."""
+    return (f"planned in {planning_time_s:.3g} s, but judging its trajectory (and writing its file) took longer "
+            f"than the judging limit of {judge_time_limit_s:g} s; the worker was killed")
+
+
+def _exit_text(process) -> str:
+    """How a worker process ended: its exit code or the signal that killed it."""
+    code = process.exitcode
+    if code is not None and code < 0:
+        try:
+            return f"killed by {signal.Signals(-code).name}"
+        except ValueError:
+            return f"killed by signal {-code}"
+    return f"exit code {code}"
+
+
+def _death(process) -> str:
+    """Why a worker process that ran a method's code died, in words."""
+    if process.exitcode is not None and process.exitcode < 0:
+        return "the method crashed the interpreter (or the process was killed)"
+    return "the method ended its process (e.g. os._exit), or the interpreter aborted"
+
+
+def _serve(conn, registry_payload: bytes, runner_pid: int) -> None:
+    """A worker process: import the planners, then run jobs from ``conn`` until told to stop, or
+    until the runner is gone (quietly: nobody is left to read a traceback)."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C is the parent's to handle
     _exit_with(runner_pid)
     try:
-        from bench.sweep.worker import execute
-    except BaseException as error:  # report why, instead of dying silently
-        conn.send(("error", f"{type(error).__name__}: {error}"))
-        return
-    conn.send(("ready", None))
-    while True:
         try:
+            from bench.sweep.worker import execute
+
+            registry = pickle.loads(registry_payload)
+        except BaseException as error:  # report why, instead of dying with a traceback
+            conn.send(("error", f"{type(error).__name__}: {error}"))
+            return
+        conn.send(("ready", None))
+        while True:
             job = conn.recv()
-        except (EOFError, OSError):
-            return
-        if job is None:
-            return
-        conn.send(("done", execute(job, registry)))
+            if job is None:
+                return
+            result = execute(job, registry, on_planned=lambda seconds: conn.send(("planned", seconds)),
+                             interruptible=False)
+            conn.send(("done", result))
+    except (EOFError, OSError):  # the runner closed the pipe or is gone
+        return
 
 
 def _exit_with(runner_pid: int, poll_s: float = 1.0) -> None:

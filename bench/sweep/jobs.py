@@ -7,11 +7,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from bench.sweep.results_file import STATUSES
 from bench.sweep.suite import MethodConfig, Suite, TaskSpec
-
-#: statuses of a run: "ok" plan OK and judged feasible; "infeasible" a trajectory the judge
-#: rejects; "failed" the method returned a FAILED plan or raised; "timeout" killed at the limit
-STATUSES = ("ok", "infeasible", "failed", "timeout")
 
 #: the ratios of a row's ``max_ratio``
 RATIOS = ("velocity", "acceleration", "jerk")

@@ -10,8 +10,7 @@ import tomllib
 from datetime import datetime, timezone
 from pathlib import Path
 
-#: the file in a results folder
-METADATA_FILE = "metadata.json"
+
 #: packages whose versions are recorded
 PACKAGES = ("casadi", "drake", "toppra", "ruckig", "numpy", "example-robot-data")
 

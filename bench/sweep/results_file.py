@@ -11,12 +11,16 @@ import math
 from pathlib import Path
 
 from bench.errors import InputError
+from bench.judge.bound import below_bound
 
 RESULTS_FILE = "results.jsonl"
 METADATA_FILE = "metadata.json"
 
-#: every run ends in one of these
-STATUSES = ("ok", "infeasible", "failed", "timeout")
+#: every run ends in one of these: "ok" planned and judged feasible; "infeasible" a trajectory
+#: the judge rejects; "failed" the method returned a FAILED plan, raised or crashed; "timeout"
+#: planning past the time limit; "unjudged" planned in time, but judging it took longer than
+#: the judge's own limit
+STATUSES = ("ok", "infeasible", "failed", "timeout", "unjudged")
 
 #: fields every row must carry (the report, the gate and the export rely on them)
 REQUIRED_FIELDS = ("run_id", "task", "method", "seed", "status", "feasible", "duration_s",
@@ -62,9 +66,9 @@ def read_rows(path: Path) -> list[dict]:
             continue
         where = f"{file}:{number}"
         try:
-            row = json.loads(line)
-        except json.JSONDecodeError as error:
-            raise InputError(f"{where}: not a JSON line of results ({error.msg})") from None
+            row = strict_json(line)
+        except ValueError as error:
+            raise InputError(f"{where}: not a JSON line of results ({getattr(error, 'msg', error)})") from None
         _check_row(row, where)
         if row["run_id"] in seen:
             raise InputError(f"{where}: run_id {row['run_id']!r} appears twice")
@@ -96,6 +100,45 @@ def _check_row(row, where: str) -> None:
     if (row["status"] == "ok" or row["feasible"]) and (duration is None or not math.isfinite(duration)
                                                        or duration < 0):
         raise InputError(f"{where}: a feasible run needs a finite duration_s >= 0, got {duration!r}")
+    bound = row.get("lower_bound_s")
+    if row["feasible"] and isinstance(bound, (int, float)) and below_bound(duration, bound):
+        raise InputError(f"{where}: run {row['run_id']!r} is feasible in {duration:.6g} s, below its certified "
+                         f"lower bound {bound:.6g} s: no such run exists (the judge or bound that wrote it was "
+                         "wrong)")
+    trajectory = row.get("trajectory")
+    if trajectory is not None and (not isinstance(trajectory, str) or Path(trajectory).is_absolute()
+                                   or ".." in Path(trajectory).parts):
+        raise InputError(f"{where}: trajectory {trajectory!r} is not a path inside the results folder")
+
+
+def strict_json(text: str):
+    """``json.loads(text)``, refusing NaN and infinities (which trajbench never writes).
+
+    Raises
+    ------
+    ValueError
+        for text that is not strict JSON.
+    """
+    def refuse(constant):
+        raise ValueError(f"{constant} is not a JSON number")
+
+    return json.loads(text, parse_constant=refuse)
+
+
+def inside(folder: Path, relative) -> Path | None:
+    """``folder / relative`` if ``relative`` is a relative path that stays inside ``folder``
+    (no absolute path, no ``..``, no link out of it), else None."""
+    if not isinstance(relative, str) or not relative:
+        return None
+    given = Path(relative)
+    if given.is_absolute() or ".." in given.parts:
+        return None
+    path = Path(folder) / given
+    try:
+        path.resolve().relative_to(Path(folder).resolve())
+    except (ValueError, OSError):
+        return None
+    return path
 
 
 def read_metadata(folder: Path) -> dict | None:
@@ -110,8 +153,8 @@ def read_metadata(folder: Path) -> dict | None:
     if not file.is_file():
         return None
     try:
-        metadata = json.loads(file.read_text(encoding="utf-8"))
-    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as error:
+        metadata = strict_json(file.read_text(encoding="utf-8"))
+    except (OSError, ValueError) as error:
         raise InputError(f"{file}: not readable as JSON: {error}") from None
     if not isinstance(metadata, dict):
         raise InputError(f"{file}: expected a JSON object")
@@ -196,11 +239,10 @@ class ResultSet:
         return list(dict.fromkeys(robot for robot in map(self.robot_of, self.tasks) if robot))
 
     def trajectory_file(self, row: dict) -> Path | None:
-        """The npz of a run, when the row names one and it exists."""
-        if not row.get("trajectory"):
-            return None
-        path = self.folder / row["trajectory"]
-        return path if path.is_file() else None
+        """The npz of a run, when the row names one inside the folder and it exists (a path that
+        leads out of the folder is never followed)."""
+        path = inside(self.folder, row.get("trajectory"))
+        return path if path is not None and path.is_file() else None
 
 
 def _ordered(listed: list[str], seen) -> list[str]:

@@ -6,45 +6,52 @@ finished run writes its trajectory file and then its row (committed at once, so 
 runner loses at most the runs in flight; ``resume=True`` skips what is stored). At the end it
 exports ``results.jsonl``; rendering the report is the caller's (``bench.report``).
 
-A folder that already holds a store is refused unless ``resume`` (continue it: same tasks
-and method configs, possibly more seeds or methods) or ``overwrite`` (discard it). Nothing is
-written into it before the executor is ready (a Dask scheduler that cannot be reached
+A folder that already holds results (any of ``bench.sweep.folder.RESULT_NAMES``) is refused
+unless ``resume`` (continue it: same tasks and method configs, possibly more seeds or methods;
+a folder with ``results.jsonl`` and ``metadata.json`` but no store is continued from them) or
+``overwrite`` (discard trajbench's own files in it, once the new sweep has stored a run).
+Nothing is written into it before the executor is ready (a Dask scheduler that cannot be reached
 leaves no file behind). Ctrl-C (or SIGTERM) stops the sweep cleanly: finished runs are kept and
-exported.
+exported. A full disk, a file that cannot be written, workers that cannot start or a lost
+cluster stop it with :class:`bench.errors.EnvironmentFailure`: the stored runs stay consistent
+and ``resume`` finishes the sweep once the cause is gone.
 """
 
 from __future__ import annotations
 
 import json
 import os
-import shutil
 import signal
 import sys
 from collections import Counter
-from contextlib import contextmanager
+from contextlib import contextmanager, suppress
 from dataclasses import dataclass, field
+from datetime import datetime, timezone
 from pathlib import Path
 from typing import Mapping
 
 import methods
 import robots
-from bench.errors import InputError
+from bench.errors import EnvironmentFailure, HarnessDefect, InputError, os_failure
+from bench.judge import lower_bound
+from bench.judge.bound import below_bound
 from bench.sweep.dask_executor import DaskExecutor, check_address, require_dask
-from bench.sweep.executor import ExecutorError, InProcessExecutor, LocalExecutor
+from bench.sweep.executor import JUDGE_TIME_LIMIT_S, ExecutorError, InProcessExecutor, LocalExecutor
 from bench.sweep.files import write_atomic
+from bench.sweep.folder import TRAJECTORY_DIR, Backup, check_export, held_results, own_files, recover, \
+    remove_temporaries
 from bench.sweep.jobs import STATUSES, expand
 from bench.sweep.lock import FolderLock
-from bench.judge import lower_bound
-from bench.sweep.metadata import METADATA_FILE, merge, sweep_metadata
+from bench.sweep.metadata import merge, sweep_metadata
 from bench.sweep.progress import Progress
-from bench.sweep.store import RESULTS_FILE, STORE_FILE, ResultStore
+from bench.sweep.results_file import METADATA_FILE, RESULTS_FILE, read_metadata, read_rows
+from bench.sweep.store import STORE_FILE, ResultStore
 from bench.sweep.suite import Suite, check_seeds, check_size
 
-#: default per-run time limit, s
+#: default per-run time limit of planning, s
 DEFAULT_TIME_LIMIT_S = 300.0
 #: executors ``run_sweep`` knows
 EXECUTORS = ("local", "dask")
-TRAJECTORY_DIR = "trajectories"
 
 
 @dataclass
@@ -58,6 +65,7 @@ class SweepSummary:
     skipped : runs already stored (resume), not run again
     counts : status -> runs finished in this invocation
     interrupted : the sweep was stopped before the end
+    restored : ``overwrite`` put the previous results back (nothing new was stored)
     """
 
     out_dir: Path
@@ -65,6 +73,7 @@ class SweepSummary:
     skipped: int
     counts: Counter = field(default_factory=Counter)
     interrupted: bool = False
+    restored: bool = False
 
     def describe(self) -> str:
         """One line for the terminal."""
@@ -73,27 +82,46 @@ class SweepSummary:
         text = f"{done} of {self.total - self.skipped} runs done ({statuses})"
         if self.skipped:
             text += f", {self.skipped} already stored"
-        return text + f" in {self.out_dir}"
+        text += f" in {self.out_dir}"
+        return text + ("; its previous results are back in place" if self.restored else "")
+
+
+@dataclass
+class _Existing:
+    """What a results folder holds before a sweep, read (and checked) without writing.
+
+    Attributes
+    ----------
+    previous : the metadata of the sweeps stored there, oldest first
+    keys : (task, label, seed, config JSON) of its stored runs
+    rebuild : rows of a results.jsonl to rebuild the missing store from, or None
+    own : trajbench's files to move aside (``overwrite``)
+    """
+
+    previous: list = field(default_factory=list)
+    keys: set = field(default_factory=set)
+    rebuild: list | None = None
+    own: list = field(default_factory=list)
 
 
 def run_sweep(suite: Suite, out_dir: Path, *, seeds: int | None = None, resume: bool = False,
               overwrite: bool = False, workers: int | None = None,
               time_limit_s: float = DEFAULT_TIME_LIMIT_S, executor: str = "local", address: str | None = None,
               quiet: bool = False, command: str = "", registry: Mapping[str, type] | None = None,
-              stream=None) -> SweepSummary:
+              stream=None, judge_time_limit_s: float = JUDGE_TIME_LIMIT_S) -> SweepSummary:
     """Run ``suite`` into ``out_dir``.
 
     Parameters
     ----------
     suite : a validated Suite (``--methods`` applied)
     out_dir : the results folder (created)
-    seeds : seeds per stochastic method, >= 1; default the suite's
-    resume : continue the store in ``out_dir``, skipping the runs it holds
-    overwrite : discard any results in ``out_dir`` first
+    seeds : seeds per stochastic method, 1 .. ``MAX_SEEDS``; default the suite's
+    resume : continue the results in ``out_dir``, skipping the runs they hold
+    overwrite : discard trajbench's results in ``out_dir`` (and nothing else)
     workers : worker processes (of the local pool, or of the Dask LocalCluster), default one
         per core; 0 runs in this process (local executor only, no time limit); must be None
         with ``address``
-    time_limit_s : s per run, > 0
+    time_limit_s : s of planning per run, > 0 (past it the run is a ``timeout``)
     executor : one of :data:`EXECUTORS`
     address : ``HOST:PORT`` of a running Dask scheduler (``executor="dask"`` only); default a
         LocalCluster started for the sweep
@@ -102,21 +130,29 @@ def run_sweep(suite: Suite, out_dir: Path, *, seeds: int | None = None, resume: 
     registry : method name -> planner class; default ``methods.REGISTRY`` as it is in this
         process, which the workers receive (the suite must have been validated against it)
     stream : where progress goes, default stderr
+    judge_time_limit_s : s to judge a run and encode its trajectory file once it is planned, > 0
+        (past it the run is ``unjudged``); like ``time_limit_s``, not applied with ``workers=0``
 
     Raises
     ------
     InputError
         for bad options (Dask missing included), an output folder that cannot be used, one
         locked by another runner, one holding results (without ``resume`` / ``overwrite``) or
-        holding results of a different suite definition, a Dask scheduler that cannot be
-        reached, a task whose lower bound cannot be computed; and when the executor cannot go on
-        (the runs finished so far are stored).
-        Nothing is written to ``out_dir`` before the executor is ready.
+        holding results of a different suite definition, a store that is not trajbench's, a
+        task whose lower bound cannot be computed. Nothing is written to ``out_dir`` before the
+        executor is ready.
+    EnvironmentFailure
+        when the environment fails during the sweep (a full disk, a file that cannot be
+        written, workers that cannot start, a lost cluster); the runs stored so far are kept.
+    HarnessDefect
+        when a run is judged feasible below its certified bound (never stored).
     """
     stream = stream if stream is not None else sys.stderr
     registry = dict(methods.REGISTRY if registry is None else registry)  # what the workers run
     seeds = suite.seeds if seeds is None else seeds
     _check_options(seeds, workers, time_limit_s, executor, address, resume, overwrite)
+    if not (isinstance(judge_time_limit_s, (int, float)) and 0 < judge_time_limit_s < float("inf")):
+        raise InputError(f"--judge-time-limit: expected a positive number of seconds, got {judge_time_limit_s!r}")
     check_size(suite, seeds)
     if workers is None and address is None:
         workers = default_workers()
@@ -124,36 +160,115 @@ def run_sweep(suite: Suite, out_dir: Path, *, seeds: int | None = None, resume: 
     bounds = _lower_bounds(suite)
     _prepare_folder(out_dir)
     with FolderLock(out_dir):
-        previous, stored_keys = _previous_sweeps(suite, out_dir, resume, overwrite)
+        _guarded(recover, out_dir)
+        existing = _existing_results(suite, out_dir, resume, overwrite)
         jobs = expand(suite, seeds, bounds)
-        todo = [job for job in jobs if job.key not in stored_keys]
+        todo = [job for job in jobs if job.key not in existing.keys]
         summary = SweepSummary(out_dir, len(jobs), len(jobs) - len(todo))
         metadata = sweep_metadata(suite, seeds, bounds, command, executor=executor, workers=workers,
-                                  address=address, time_limit_s=time_limit_s)
+                                  address=address, time_limit_s=time_limit_s, judge_time_limit_s=judge_time_limit_s)
+        started = False
         try:
-            with terminate_as_interrupt(), _make_executor(executor, workers, time_limit_s, registry, address) as pool:
-                if overwrite:
-                    _discard_results(out_dir)
-                _remove_temporaries(out_dir)
-                with ResultStore(out_dir) as store:
-                    sweep_id = store.add_sweep(metadata)
-                    write_atomic(out_dir / METADATA_FILE, json.dumps(merge(previous, metadata), indent=2) + "\n")
-                    (out_dir / TRAJECTORY_DIR).mkdir(exist_ok=True)
-                    if not quiet and todo:
-                        print(f"trajbench: {len(todo)} runs of suite {suite.name!r} ({summary.skipped} already "
-                              f"stored), {_executor_text(pool, len(todo))}", file=stream)
-                    progress = Progress(len(todo), stream, enabled=not quiet)
-                    try:
-                        _store_results(pool.run(todo), store, sweep_id, summary, progress)
-                    finally:
-                        progress.close()
-                        store.export(out_dir)
+            with terminate_as_interrupt(), _make_executor(executor, workers, (time_limit_s, judge_time_limit_s),
+                                                           registry, address) as pool:
+                started = True
+                backup = _guarded(Backup.move_aside, out_dir, existing.own) if overwrite and existing.own else None
+                try:
+                    _guarded(_sweep, pool, todo, existing, metadata, summary, backup, quiet, stream)
+                except BaseException:
+                    if backup is not None and not backup.done:
+                        _guarded(backup.restore)
+                        summary.restored = True
+                    raise
         except KeyboardInterrupt:
             summary.interrupted = True
-        except ExecutorError as error:
-            raise InputError(f"the sweep stopped: {error}; {summary.describe()}; run the same command "
-                             "with --resume to go on") from None
+        except (ExecutorError, EnvironmentFailure) as error:
+            if not started:  # the executor could not start: nothing was written
+                raise EnvironmentFailure(str(error)) from None
+            raise EnvironmentFailure(_stopped(str(error), summary)) from None
     return summary
+
+
+def _sweep(pool, todo: list, existing: _Existing, metadata: dict, summary: SweepSummary, backup: Backup | None,
+           quiet: bool, stream) -> None:
+    """Open (or create, or rebuild) the store, record the sweep, and store each run as it finishes."""
+    out_dir = summary.out_dir
+    remove_temporaries(out_dir)
+    if existing.rebuild is not None:
+        _rebuild_store(out_dir, existing.rebuild, existing.previous[0])
+    store = ResultStore.open(out_dir, writable=True) if (out_dir / STORE_FILE).exists() else ResultStore.create(out_dir)
+    with store:
+        sweep_id = store.add_sweep(metadata)
+        _write(out_dir / METADATA_FILE, json.dumps(merge(existing.previous, metadata), indent=2) + "\n")
+        (out_dir / TRAJECTORY_DIR).mkdir(exist_ok=True)
+        if not quiet and todo:
+            print(f"trajbench: {len(todo)} runs of suite {metadata['suite']!r} ({summary.skipped} already "
+                  f"stored), {_executor_text(pool, len(todo))}", file=stream)
+        progress = Progress(len(todo), stream, enabled=not quiet)
+        try:
+            _store_results(pool.run(todo), store, sweep_id, summary, progress, backup)
+        except BaseException:
+            progress.close()
+            with suppress(Exception):  # the first error is the one to report; the store stays the truth
+                store.export(out_dir)
+            raise
+        progress.close()
+        store.export(out_dir)
+
+
+def _store_results(results, store: ResultStore, sweep_id: int, summary: SweepSummary, progress: Progress,
+                   backup: Backup | None) -> None:
+    """Write each finished run: its trajectory file, then its row (committed at once). The first
+    stored row makes an ``overwrite`` final (the previous results are deleted)."""
+    for result in results:
+        row = result.row
+        if row["feasible"] and row["lower_bound_s"] is not None and below_bound(row["duration_s"], row["lower_bound_s"]):
+            raise HarnessDefect(f"run {row['run_id']!r} is judged feasible in {row['duration_s']:.6g} s, below its "
+                                f"certified lower bound {row['lower_bound_s']:.6g} s (gap {row['gap']:.2%}): a defect "
+                                "of trajbench's judge or bound, not a result; it was not stored. Please report it")
+        if result.npz is not None:
+            _write(summary.out_dir / row["trajectory"], result.npz)
+        store.insert(row, sweep_id)
+        if backup is not None:
+            backup.discard()
+        summary.counts[row["status"]] += 1
+        progress.update(row)
+
+
+def _write(path: Path, data: bytes | str) -> None:
+    """``write_atomic(path, data)``; a failure (a full disk ...) is one line naming ``path``."""
+    try:
+        write_atomic(path, data)
+    except OSError as error:
+        raise os_failure(error, f"cannot write {path}") from None
+
+
+def _stopped(reason: str, summary: SweepSummary) -> str:
+    return (f"{reason}; the sweep stopped: {summary.describe()}; run the same command with --resume once the "
+            "cause is gone")
+
+
+def _guarded(action, *args):
+    """``action(*args)``, an OSError (a full disk, a missing permission ...) becoming the
+    one-line error it calls for."""
+    try:
+        return action(*args)
+    except OSError as error:
+        target = f"{error.filename}" if error.filename else "the results folder"
+        raise os_failure(error, f"cannot write {target}") from None
+
+
+def _rebuild_store(out_dir: Path, rows: list[dict], metadata: dict) -> None:
+    """Create the store of ``out_dir`` from the rows of its results.jsonl (all or nothing)."""
+    store = ResultStore.create(out_dir)
+    try:
+        with store:
+            sweep_id = store.add_sweep({**metadata, "rebuilt_from": RESULTS_FILE})
+            store.insert_all(rows, sweep_id, datetime.now(timezone.utc).isoformat(timespec="milliseconds"))
+    except BaseException:
+        for name in (STORE_FILE, f"{STORE_FILE}-wal", f"{STORE_FILE}-shm"):
+            (out_dir / name).unlink(missing_ok=True)
+        raise
 
 
 def _lower_bounds(suite: Suite) -> dict[str, float]:
@@ -168,28 +283,48 @@ def _lower_bounds(suite: Suite) -> dict[str, float]:
     return bounds
 
 
-def _previous_sweeps(suite: Suite, out_dir: Path, resume: bool, overwrite: bool) -> tuple[list, set]:
-    """The metadata of the sweeps stored in ``out_dir`` and the keys of their runs (none when
-    there is no store or it is to be overwritten), after checking that they may be continued."""
-    if not (out_dir / STORE_FILE).exists() or overwrite:
-        return [], set()
-    if not resume:
-        raise InputError(f"{out_dir} already holds results ({STORE_FILE}); pass --resume to continue "
-                         "that sweep, --overwrite to discard it, or choose another --out")
-    with ResultStore(out_dir) as store:
-        previous, configs, keys = store.sweeps(), store.configs(), store.keys()
-    _check_same_definition(suite, previous, configs, out_dir)
-    return previous, keys
+def _existing_results(suite: Suite, out_dir: Path, resume: bool, overwrite: bool) -> _Existing:
+    """What ``out_dir`` holds, read without writing, after checking that this sweep may go on
+    with it (see the module docstring)."""
+    held = held_results(out_dir)
+    if not held:
+        return _Existing()
+    if not (resume or overwrite):
+        raise InputError(f"{out_dir} already holds results ({', '.join(held)}); pass --resume to continue that "
+                         "sweep, --overwrite to discard it (only trajbench's own files), or choose another --out")
+    has_store = (out_dir / STORE_FILE).exists()
+    if overwrite:
+        if has_store:
+            ResultStore.open(out_dir).close()  # a database that is not trajbench's is never touched
+        return _Existing(own=own_files(out_dir))
+    existing = _Existing()
+    if has_store:
+        with ResultStore.open(out_dir) as store:
+            existing.previous, configs, existing.keys, rows = store.sweeps(), store.configs(), store.keys(), store.rows()
+        check_export(out_dir, rows)
+    elif (out_dir / RESULTS_FILE).exists():
+        metadata = read_metadata(out_dir)
+        if metadata is None:
+            raise InputError(f"{out_dir} holds {RESULTS_FILE} but neither {STORE_FILE} nor {METADATA_FILE}: "
+                             "without them trajbench cannot tell which suite the runs belong to; --overwrite to "
+                             "start again, or choose another --out")
+        existing.rebuild = read_rows(out_dir)
+        existing.previous = [metadata]
+        existing.keys = {_key(row) for row in existing.rebuild}
+        configs = {row["method"]: _config_json(row) for row in existing.rebuild}
+    else:
+        metadata = read_metadata(out_dir)
+        existing.previous, configs = [metadata] if metadata else [], {}
+    _check_same_definition(suite, existing.previous, configs, out_dir)
+    return existing
 
 
-def _store_results(results, store: ResultStore, sweep_id: int, summary: SweepSummary, progress: Progress) -> None:
-    """Write each finished run: its trajectory file, then its row (committed at once)."""
-    for result in results:
-        if result.npz is not None:
-            write_atomic(summary.out_dir / result.row["trajectory"], result.npz)
-        store.insert(result.row, sweep_id)
-        summary.counts[result.row["status"]] += 1
-        progress.update(result.row)
+def _config_json(row: dict) -> str:
+    return json.dumps(row.get("config"), sort_keys=True, separators=(",", ":"))
+
+
+def _key(row: dict) -> tuple:
+    return row["task"], row["method"], row["seed"], _config_json(row)
 
 
 def default_workers() -> int:
@@ -232,24 +367,9 @@ def _prepare_folder(out_dir: Path) -> None:
     try:
         out_dir.mkdir(parents=True, exist_ok=True)
     except OSError as error:
-        raise InputError(f"--out {out_dir}: cannot create the folder: {error.strerror or error}") from None
+        raise os_failure(error, f"--out {out_dir}: cannot create the folder") from None
     if not os.access(out_dir, os.W_OK | os.X_OK):
-        raise InputError(f"--out {out_dir}: the folder is not writable")
-
-
-def _discard_results(out_dir: Path) -> None:
-    """Remove what a sweep writes, so ``overwrite`` starts afresh."""
-    for name in (STORE_FILE, f"{STORE_FILE}-wal", f"{STORE_FILE}-shm", RESULTS_FILE, METADATA_FILE):
-        (out_dir / name).unlink(missing_ok=True)
-    shutil.rmtree(out_dir / TRAJECTORY_DIR, ignore_errors=True)
-
-
-def _remove_temporaries(out_dir: Path) -> None:
-    """Remove the temporary files of a writer that was killed mid-write (``write_atomic``'s
-    ``.<name>.<pid>.tmp``); safe under the folder's lock, which no other writer holds."""
-    for folder in (out_dir, out_dir / TRAJECTORY_DIR):
-        for path in folder.glob(".*.tmp"):
-            path.unlink(missing_ok=True)
+        raise EnvironmentFailure(f"--out {out_dir}: the folder is not writable (permission denied)")
 
 
 def _check_same_definition(suite: Suite, previous: list[dict], stored_configs: dict[str, str],
@@ -274,12 +394,15 @@ def _check_same_definition(suite: Suite, previous: list[dict], stored_configs: d
                              f"suite now gives {method.config_json}; {hint}")
 
 
-def _make_executor(executor: str, workers: int | None, time_limit_s: float, registry, address: str | None):
+def _make_executor(executor: str, workers: int | None, limits: tuple[float, float], registry, address: str | None):
+    """The executor; ``limits`` are the planning and the judging time limits, s."""
+    time_limit_s, judge_time_limit_s = limits
     if executor == "dask":
-        return DaskExecutor(time_limit_s, registry, workers=workers, address=address)
+        return DaskExecutor(time_limit_s, registry, workers=workers, address=address,
+                            judge_time_limit_s=judge_time_limit_s)
     if workers == 0:
         return InProcessExecutor(registry)
-    return LocalExecutor(workers, time_limit_s, registry)
+    return LocalExecutor(workers, time_limit_s, registry, judge_time_limit_s=judge_time_limit_s)
 
 
 def _executor_text(pool, runs: int) -> str:

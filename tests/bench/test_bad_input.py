@@ -154,9 +154,9 @@ def outcomes(tmp_path_factory):
         return {what: (future.result(), tmp / f"case-{number}") for number, (what, future) in enumerate(futures.items())}
 
 
-def _assert_refused(done, folder: Path, message: str) -> None:
+def _assert_refused(done, folder: Path, message: str, code: int = 2) -> None:
     stderr = done.stderr
-    assert done.returncode == 2, stderr
+    assert done.returncode == code, stderr
     assert "Traceback" not in stderr and stderr.count("\n") == 1, stderr
     assert message.replace("SUITE", str(folder / "SUITE")).replace("FILE", str(folder / "FILE")).replace(
         "OUT", str(folder / "OUT")) in stderr, stderr
@@ -175,7 +175,7 @@ def test_an_unwritable_output_folder_is_refused(outcomes):
     if "--out not writable" not in outcomes:
         pytest.skip("no folder here that this user cannot write to")
     done, folder = outcomes["--out not writable"]
-    _assert_refused(done, folder, "the folder is not writable")
+    _assert_refused(done, folder, "the folder is not writable (permission denied)", code=3)  # the environment's
 
 
 def test_start_equal_to_goal_is_a_judged_feasible_motion_for_every_method(tmp_path):

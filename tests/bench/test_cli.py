@@ -64,7 +64,8 @@ def test_an_existing_folder_needs_resume(swept, capsys):
     suite, out, _ = swept
     assert main(["run", str(suite), "--out", str(out)]) == 2
     err = capsys.readouterr().err
-    assert err.count("\n") == 1 and "already holds results (results.sqlite); pass --resume" in err
+    assert err.count("\n") == 1 and "already holds results (results.sqlite, results.jsonl, metadata.json, " \
+                                     "trajectories/); pass --resume" in err
     before = stored(out)
     assert main(["run", str(suite), "--out", str(out), "--resume", "--workers", "0", "--no-report"]) == 0
     assert "0 of 0 runs done (nothing new), 2 already stored" in capsys.readouterr().err
@@ -169,6 +170,7 @@ def test_check_exits_1_on_a_regression(swept, tmp_path, capsys):
     faster = [json.loads(line) for line in (out / "results.jsonl").read_text().splitlines()]
     for row in faster:
         row["duration_s"] *= 0.99  # the baseline was faster: the current run regressed
+        row["lower_bound_s"] *= 0.99  # (a feasible run is never below its bound)
     baseline = tmp_path / "baseline.jsonl"
     baseline.write_text("".join(json.dumps(row) + "\n" for row in faster))
     assert main(["check", str(baseline), str(out)]) == 1

@@ -1,7 +1,7 @@
 """Shared by the harness tests: the paper's task as suite text, and misbehaving planners (one
 that raises, one that fails, one whose trajectory is NaN, one that sleeps, one that understates
-its planning time, one that kills its interpreter, a seeded one, one that is not a default
-method).
+its planning time, one that kills its interpreter, one that calls sys.exit, one that returns no
+Plan, one whose trajectory is slow to judge, a seeded one, one that is not a default method).
 
 The planners live in an importable module (not in a test file) so that worker processes can
 unpickle them; ``TOY_REGISTRY`` is ``methods.REGISTRY`` plus these, passed to the runner
@@ -12,6 +12,7 @@ subprocess that runs the command line).
 from __future__ import annotations
 
 import os
+import sys
 import time
 from dataclasses import dataclass
 
@@ -109,6 +110,31 @@ class CrashingPlanner(_Toy):
         os._exit(3)
 
 
+class ExitingPlanner(_Toy):
+    name = "toy-exit"
+
+    def plan(self, problem, seed=0):
+        sys.exit(3)
+
+
+class NotAPlanPlanner(_Toy):
+    name = "toy-not-a-plan"
+
+    def plan(self, problem, seed=0):
+        return {"duration": 1.0}
+
+
+class SlowJudgePlanner(_Toy):
+    """Ruckig's motion at once, but its trajectory takes ``seconds`` per evaluation: slow to judge."""
+
+    name = "toy-slow-judge"
+    Options = _SleepOptions
+
+    def plan(self, problem, seed=0):
+        plan = methods.REGISTRY["ruckig"]().plan(problem)
+        return Plan(_Slow(plan.trajectory, self.options.seconds), plan.planning_time_s)
+
+
 class SeededPlanner(_Toy):
     """Ruckig's motion, slowed down by a factor drawn from the seed: stochastic and feasible."""
 
@@ -144,6 +170,18 @@ class _NanTrajectory:
         return tuple(values)
 
 
+class _Slow:
+    """``trajectory``, sleeping ``seconds`` in every evaluation."""
+
+    def __init__(self, trajectory, seconds: float):
+        self._trajectory, self._seconds = trajectory, seconds
+        self.duration, self.breakpoints = trajectory.duration, trajectory.breakpoints
+
+    def evaluate(self, t):
+        time.sleep(self._seconds)
+        return self._trajectory.evaluate(t)
+
+
 class _Slowed:
     """``trajectory`` played ``factor`` times slower."""
 
@@ -158,7 +196,7 @@ class _Slowed:
 
 
 TOYS = (RaisingPlanner, FailingPlanner, NanPlanner, SleepingPlanner, CrashingPlanner, SeededPlanner,
-        HiddenPlanner, UnderstatingPlanner)
+        HiddenPlanner, UnderstatingPlanner, ExitingPlanner, NotAPlanPlanner, SlowJudgePlanner)
 
 #: methods.REGISTRY plus the toys
 TOY_REGISTRY = {**methods.REGISTRY, **{toy.name: toy for toy in TOYS}}

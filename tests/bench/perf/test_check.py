@@ -46,9 +46,11 @@ def _find(rows, method, seed=0):
 
 
 def _faster_ruckig(factor):
-    """A doctoring: the baseline's ruckig run took ``factor`` times its duration."""
+    """A doctoring: the baseline's ruckig run took ``factor`` times its duration (and its bound
+    was as much lower: a feasible run is never below its bound)."""
     def change(baseline):
         _find(baseline, "ruckig")["duration_s"] *= factor
+        _find(baseline, "ruckig")["lower_bound_s"] *= min(factor, 1.0)
     return change
 
 
@@ -67,7 +69,7 @@ def test_gate_fails_on_a_doctored_baseline(current, tmp_path):
 
     def doctor(baseline):
         _faster_ruckig(0.99)(baseline)  # the baseline was 1 % faster
-        _find(baseline, "toppra").update(feasible=True, status="ok")  # and toppra was feasible
+        _find(baseline, "toppra").update(feasible=True, status="ok", duration_s=3.6)  # and toppra was feasible
     result = compare(_doctored(tmp_path, rows, doctor), folder)
     kinds = {(r.kind, r.subject) for r in result.regressions}
     assert kinds == {("duration", "table4 / ruckig / seed 0"), ("feasibility", "table4 / toppra / seed 0")}
@@ -186,12 +188,13 @@ def test_a_feasible_row_without_a_finite_duration_is_an_input_error(current, tmp
     folder, rows = current
     bad = _doctored(tmp_path, rows, lambda rows: rows[1].update(status=status, feasible=feasible,
                                                                 duration_s=duration))
-    with pytest.raises(InputError, match=r"results\.jsonl:[0-9]+: a feasible run needs a finite duration_s >= 0"):
+    with pytest.raises(InputError, match=r"results\.jsonl:[0-9]+: (a feasible run needs a finite duration_s >= 0|"
+                                         r"not a JSON line of results \((NaN|Infinity) is not a JSON number\))"):
         compare(folder, bad)
 
 
 def test_a_stationary_run_of_zero_duration_is_valid(current, tmp_path):
     folder, rows = current
-    still = _doctored(tmp_path, rows, lambda rows: [row.update(status="ok", feasible=True, duration_s=0.0)
-                                                    for row in rows])
+    still = _doctored(tmp_path, rows, lambda rows: [row.update(status="ok", feasible=True, duration_s=0.0,
+                                                               lower_bound_s=0.0) for row in rows])
     assert len(read_rows(still)) == len(rows)

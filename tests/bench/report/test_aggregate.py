@@ -41,7 +41,7 @@ def _row(status: str, gap: float | None = None, seed: int = 0, duration: float |
 
 def test_status_counts_list_every_status_with_zeros():
     counts = status_counts([_row("ok"), _row("failed"), _row("ok")])
-    assert counts == {"ok": 2, "infeasible": 0, "failed": 1, "timeout": 0}
+    assert counts == {"ok": 2, "infeasible": 0, "failed": 1, "timeout": 0, "unjudged": 0}
     with pytest.raises(KeyError):
         status_counts([_row("bogus")])
 
@@ -51,7 +51,7 @@ def test_failures_count_as_infinite_gap_not_dropped():
     assert gap_or_infinity(rows[2]) == math.inf  # an infeasible run's negative gap is not a result
     aggregate = method_aggregate("m", rows)
     assert aggregate.n == 4 and aggregate.success == 0.5
-    assert aggregate.counts == {"ok": 2, "infeasible": 1, "failed": 0, "timeout": 1}
+    assert aggregate.counts == {"ok": 2, "infeasible": 1, "failed": 0, "timeout": 1, "unjudged": 0}
     assert aggregate.gap.best == 0.01 and aggregate.gap.worst == math.inf
     assert aggregate.gap.median == math.inf  # (0.03 + inf) / 2: half the runs failed
     assert aggregate.planning_time.n == 3

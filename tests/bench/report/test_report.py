@@ -73,7 +73,7 @@ def test_numbers_are_the_judges(folder):
 def test_failed_and_infeasible_runs_are_counted_and_listed(folder):
     path, rows = folder
     text = (path / "report.md").read_text()
-    assert "| ga-broken | 2 | 0 | 0 | 2 | 0 | 0.0 % (0.0–65.8 %) | ∞ |" in text  # aggregates: 2 failed of 2, Wilson
+    assert "| ga-broken | 2 | 0 | 0 | 2 | 0 | 0 | 0.0 % (0.0–65.8 %) | ∞ |" in text  # aggregates: 2 failed of 2, Wilson
     assert "**ga-broken** not feasible in 1 run(s); failed: no solution found (toy)" in text
     failures = text.split("## Failures")[1]
     assert "| ga-broken | failed |" in failures and "no solution found (toy)" in failures

@@ -18,7 +18,7 @@ import pytest
 distributed = pytest.importorskip("distributed")
 import dask
 
-from bench.errors import InputError
+from bench.errors import EnvironmentFailure, InputError
 from bench.sweep.jobs import reproducible
 from bench.sweep.runner import run_sweep
 from bench.sweep.suite import parse_suite
@@ -111,8 +111,9 @@ def test_a_run_the_workers_cannot_unpickle_stops_the_sweep_and_is_not_stored(sch
     monkeypatch.setitem(sys.modules, module.__name__, module)
     registry = {**TOY_REGISTRY, "ghost": ghost}
     suite = parse_suite(with_methods(PAPER_SUITE, 'name = "ghost"'), "t.toml", registry)
-    with pytest.raises(InputError, match=r"^the sweep stopped: the Dask cluster could not run table4__ghost__s0 "
-                                         r"\(.+\); 0 of 1 runs done \(nothing new\) in .+ with --resume to go on$"):
+    with pytest.raises(EnvironmentFailure, match=r"^the Dask cluster could not run table4__ghost__s0 \(.+\); the "
+                                                r"sweep stopped: 0 of 1 runs done \(nothing new\) in .+ with --resume "
+                                                r"once the cause is gone$"):
         run_sweep(suite, tmp_path, executor="dask", address=scheduler, quiet=True, registry=registry)
     assert _rows(tmp_path) == {}
 
@@ -170,6 +171,6 @@ def test_an_unreachable_scheduler_is_one_line_and_leaves_no_file(tmp_path):
     address = f"127.0.0.1:{_free_port()}"
     done = trajbench("run", suite, "--out", out, "--executor", "dask", "--address", address,
                      prelude="import bench.sweep.dask_executor as d; d.CONNECT_TIMEOUT_S = 1.0")
-    assert done.returncode == 2 and "Traceback" not in done.stderr and done.stderr.count("\n") == 1, done.stderr
-    assert f"--address {address}: cannot reach a Dask scheduler there" in done.stderr
+    assert done.returncode == 3 and "Traceback" not in done.stderr and done.stderr.count("\n") == 1, done.stderr
+    assert f"--address {address}: cannot reach a Dask scheduler there" in done.stderr  # the environment's failure
     assert not any(out.iterdir())

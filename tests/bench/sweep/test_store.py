@@ -32,7 +32,7 @@ def _row(**kwargs) -> dict:
 
 
 def test_rows_round_trip_and_export_sorted(tmp_path):
-    with ResultStore(tmp_path) as store:
+    with ResultStore.create(tmp_path) as store:
         sweep = store.add_sweep({"suite": "s"})
         for kwargs in ({"task": "b"}, {"task": "a", "seed": 1}, {"task": "a", "seed": 0}, {"label": "l"}):
             store.insert(_row(**kwargs), sweep)
@@ -52,7 +52,7 @@ def test_rows_round_trip_and_export_sorted(tmp_path):
 
 
 def test_a_run_is_stored_once(tmp_path):
-    with ResultStore(tmp_path) as store:
+    with ResultStore.create(tmp_path) as store:
         sweep = store.add_sweep({})
         store.insert(_row(), sweep)
         with pytest.raises(sqlite3.IntegrityError):
@@ -62,11 +62,11 @@ def test_a_run_is_stored_once(tmp_path):
 
 
 def test_rows_survive_reopening_and_the_journal_is_wal(tmp_path):
-    with ResultStore(tmp_path) as store:
+    with ResultStore.create(tmp_path) as store:
         store.insert(_row(), store.add_sweep({}))
     with sqlite3.connect(tmp_path / STORE_FILE) as db:
         assert db.execute("PRAGMA journal_mode").fetchone()[0] == "wal"
-    with ResultStore(tmp_path) as store:
+    with ResultStore.open(tmp_path) as store:
         assert store.rows() == [_row()]
         assert store.configs() == {"m": '{"name":"ruckig","options":{}}'}
 
@@ -74,14 +74,16 @@ def test_rows_survive_reopening_and_the_journal_is_wal(tmp_path):
 def test_a_file_that_is_not_a_store_is_refused(tmp_path):
     (tmp_path / STORE_FILE).write_text("not a database, just text " * 100)
     with pytest.raises(InputError, match="not a trajbench results store"):
-        ResultStore(tmp_path)
+        ResultStore.open(tmp_path)
 
 
 def test_a_newer_schema_is_refused(tmp_path):
+    with ResultStore.create(tmp_path):
+        pass
     with sqlite3.connect(tmp_path / STORE_FILE) as db:
         db.execute("PRAGMA user_version = 99")
-    with pytest.raises(InputError, match="schema version 99"):
-        ResultStore(tmp_path)
+    with pytest.raises(InputError, match="schema version 99, this trajbench reads versions 1 to 2"):
+        ResultStore.open(tmp_path)
 
 
 def test_a_version_1_store_gets_the_robot_column(tmp_path):
