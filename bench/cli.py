@@ -215,8 +215,9 @@ def _run(args, command: str) -> int:
                         address=args.address, quiet=args.quiet, command=command,
                         judge_time_limit_s=args.judge_time_limit)
     if summary.interrupted:
-        print(f"trajbench: interrupted; {summary.describe()}. Run the same command with --resume "
-              "to finish the sweep.", file=sys.stderr)
+        print(f"trajbench: interrupted before storing a run; the previous results in {out_dir} are back in place"
+              if summary.restored else f"trajbench: interrupted; {summary.describe()}. Run the same command with "
+              "--resume to finish the sweep.", file=sys.stderr)
         return INTERRUPTED
     if not args.quiet:
         print(f"trajbench: {summary.describe()}", file=sys.stderr)

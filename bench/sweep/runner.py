@@ -82,8 +82,7 @@ class SweepSummary:
         text = f"{done} of {self.total - self.skipped} runs done ({statuses})"
         if self.skipped:
             text += f", {self.skipped} already stored"
-        text += f" in {self.out_dir}"
-        return text + ("; its previous results are back in place" if self.restored else "")
+        return text + f" in {self.out_dir}"
 
 
 @dataclass
@@ -244,6 +243,9 @@ def _write(path: Path, data: bytes | str) -> None:
 
 
 def _stopped(reason: str, summary: SweepSummary) -> str:
+    if summary.restored:
+        return (f"{reason}; the sweep stopped before storing a run, and the previous results in {summary.out_dir} "
+                "are back in place; run the same command again once the cause is gone")
     return (f"{reason}; the sweep stopped: {summary.describe()}; run the same command with --resume once the "
             "cause is gone")
 

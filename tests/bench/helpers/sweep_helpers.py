@@ -11,6 +11,7 @@ import sqlite3
 import subprocess
 import sys
 import time
+from contextlib import closing
 from pathlib import Path
 
 from bench.sweep.store import STORE_FILE
@@ -58,7 +59,7 @@ def stored(out: Path) -> dict:
     if not (out / STORE_FILE).exists():
         return {}
     try:
-        with sqlite3.connect(f"file:{out / STORE_FILE}?mode=ro", uri=True) as db:
+        with closing(sqlite3.connect(f"file:{out / STORE_FILE}?mode=ro", uri=True)) as db:
             return dict(db.execute("SELECT run_id, finished_at FROM runs"))
     except sqlite3.OperationalError:  # being created
         return {}

@@ -102,6 +102,33 @@ def test_on_dask_a_run_past_the_limit_is_a_timeout_and_its_worker_is_restarted(s
     assert dict(summary.counts) == {"timeout": 1, "ok": 1}
 
 
+def test_on_dask_judging_has_its_own_limit(scheduler, tmp_path):
+    suite = _suite('name = "toy-slow-judge"\nseconds = 0.6', 'name = "toy-slow-judge"\nlabel = "slower"\nseconds = 30.0',
+                   extra="")
+    summary = run_sweep(suite, tmp_path, executor="dask", address=scheduler, time_limit_s=0.5, judge_time_limit_s=3.0,
+                        quiet=True, registry=TOY_REGISTRY)
+    rows = _rows(tmp_path)
+    assert rows["table4__toy-slow-judge__s0"]["status"] == "ok"  # judged in about 2 s: not a timeout
+    slower = rows["table4__slower__s0"]
+    assert slower["status"] == "unjudged" and slower["message"].startswith("planned in "), slower
+    assert "took longer than the judging limit of 3 s; the run was cancelled" in slower["message"]  # (restarting
+    # its worker may time out on a loaded machine: the message says so)
+    assert dict(summary.counts) == {"ok": 1, "unjudged": 1}
+
+
+def test_a_killed_dask_runner_leaves_no_process_and_prints_nothing(tmp_path):
+    suite = tmp_path / "suite.toml"
+    suite.write_text(with_methods(PAPER_SUITE, 'name = "ruckig"', *(f'name = "toy-sleep"\nlabel = "s{n}"\nseconds = 1.5'
+                                                                    for n in range(3))))
+    out = tmp_path / "out"
+    process = with_toys("run", suite, "--out", out, "--executor", "dask", "--workers", "2", "--quiet", "--no-report")
+    wait_for_rows(out, 1, process)
+    process.kill()  # the runner alone, as the OOM killer would
+    _, stderr = process.communicate(timeout=60)
+    assert group_is_gone(process, timeout=60)
+    assert stderr == "", stderr  # no traceback, no "leaked semaphore" warning
+
+
 def test_a_run_the_workers_cannot_unpickle_stops_the_sweep_and_is_not_stored(scheduler, tmp_path, monkeypatch):
     """A planner class the workers cannot import (as with another software environment there):
     the cluster's failure, not the method's, so no row."""

@@ -47,8 +47,9 @@ def test_sigkill_mid_sweep_then_resume_stores_every_run_exactly_once(tmp_path):
     first = with_toys(*command, "--quiet")
     wait_for_rows(out, 3, first)
     first.kill()
-    first.communicate(timeout=30)
+    _, stderr = first.communicate(timeout=30)  # the orphaned workers write here too
     assert group_is_gone(first), "worker processes outlived the killed runner"
+    assert stderr == "", stderr  # they exit quietly (no BrokenPipeError traceback)
     before = {run[3]: run for run in _runs(out)}
     assert 3 <= len(before) < len(expected)  # killed mid-sweep
     (out / "trajectories" / ".short__ruckig__s0.npz.12345.tmp").write_bytes(b"half a file")  # killed mid-write
@@ -89,18 +90,24 @@ def test_ctrl_c_to_the_process_group_keeps_finished_runs_and_says_how_to_resume(
 def test_misbehaving_methods_become_rows_and_the_sweep_goes_on(tmp_path):
     suite = parse_suite(with_methods(PAPER_SUITE, 'name = "toy-raise"', 'name = "toy-fail"', 'name = "toy-nan"',
                                      'name = "toy-backwards"', 'name = "toy-crash"', 'name = "toy-sleep"\nseconds = 30.0',
-                                     'name = "ruckig"'), "t.toml", FAULT_REGISTRY)
-    summary = run_sweep(suite, tmp_path, workers=2, time_limit_s=1.0, quiet=True, registry=FAULT_REGISTRY)
+                                     'name = "ruckig"', 'name = "toy-exit"', 'name = "toy-not-a-plan"',
+                                     'name = "toy-slow-judge"\nseconds = 30.0'), "t.toml", FAULT_REGISTRY)
+    summary = run_sweep(suite, tmp_path, workers=2, time_limit_s=1.0, judge_time_limit_s=2.0, quiet=True,
+                        registry=FAULT_REGISTRY)
     rows = {row["method"]: row for row in map(json.loads, (tmp_path / "results.jsonl").read_text().splitlines())}
-    assert dict(summary.counts) == {"failed": 3, "infeasible": 2, "timeout": 1, "ok": 1}
+    assert dict(summary.counts) == {"failed": 5, "infeasible": 2, "timeout": 1, "ok": 1, "unjudged": 1}
     expected = {  # method: (status, violated, start of the message or of the first reason)
         "toy-raise": ("failed", [], "RuntimeError: the toy planner's deliberate failure"),
         "toy-fail": ("failed", [], "no solution found (toy)"),
         "toy-nan": ("infeasible", ["evaluation"], "evaluation: trajectory.evaluate returned nan in q on joint 1"),
         "toy-backwards": ("infeasible", ["evaluation"], "evaluation: the duration is -2 s, negative"),
-        "toy-crash": ("failed", [], "the worker process died while running it (exit code 3)"),
+        "toy-crash": ("failed", [], "the worker process died while running it (exit code 3): the method ended its "
+                                    "process (e.g. os._exit)"),
         "toy-sleep": ("timeout", [], "no result within the time limit of 1 s; the worker was killed"),
         "ruckig": ("ok", [], ""),
+        "toy-exit": ("failed", [], "the method called sys.exit(3)"),
+        "toy-not-a-plan": ("failed", [], "plan returned dict {'duration': 1.0}, not a methods.Plan"),
+        "toy-slow-judge": ("unjudged", [], "planned in "),
     }
     for method, (status, violated, text) in expected.items():
         row = rows[method]
@@ -110,6 +117,46 @@ def test_misbehaving_methods_become_rows_and_the_sweep_goes_on(tmp_path):
     counts = _status_table(render(tmp_path).read_text())
     for method, (status, _, _) in expected.items():  # the report counts each run under its status
         assert {s: counts[method][s] for s in STATUSES} == {s: str(int(s == status)) for s in STATUSES}, method
+
+
+def test_in_this_process_a_method_that_exits_or_returns_no_plan_is_a_failed_row(tmp_path):
+    """``--workers 0``: the method's sys.exit does not end the runner."""
+    suite = _suite_file(tmp_path, 'name = "toy-exit"', 'name = "toy-not-a-plan"', 'name = "ruckig"')
+    out = tmp_path / "out"
+    process = with_toys("run", suite, "--out", out, "--workers", "0", "--no-report", "--quiet")
+    _, stderr = process.communicate(timeout=120)
+    assert process.returncode == 0 and stderr == "", stderr
+    rows = {row["method"]: row for row in map(json.loads, (out / "results.jsonl").read_text().splitlines())}
+    assert (rows["toy-exit"]["status"], rows["toy-exit"]["message"]) == ("failed", "the method called sys.exit(3)")
+    assert rows["toy-not-a-plan"]["message"] == "plan returned dict {'duration': 1.0}, not a methods.Plan"
+    assert rows["ruckig"]["status"] == "ok"
+
+
+def test_the_time_limit_bounds_planning_and_judging_has_its_own(tmp_path):
+    """A run planned at once but slow to judge is not a timeout; past the judging limit it is
+    ``unjudged``, and the report and the gate count it so."""
+    suite = _suite_file(tmp_path, 'name = "toy-slow-judge"\nseconds = 0.6',
+                        'name = "toy-slow-judge"\nlabel = "slower"\nseconds = 30.0')
+    out = tmp_path / "out"
+    process = with_toys("run", suite, "--out", out, "--workers", "2", "--time-limit", "0.5", "--judge-time-limit",
+                        "3", "--quiet")
+    _, stderr = process.communicate(timeout=120)
+    assert process.returncode == 0, stderr
+    rows = {row["method"]: row for row in map(json.loads, (out / "results.jsonl").read_text().splitlines())}
+    slow = rows["toy-slow-judge"]  # judging took about 2 s, 4 times the time limit
+    assert slow["status"] == "ok" and slow["planning_time_s"] < 0.5, slow
+    slower = rows["slower"]
+    assert slower["status"] == "unjudged" and slower["duration_s"] is None and not slower["feasible"], slower
+    assert slower["message"].startswith("planned in ") and "took longer than the judging limit of 3 s" in \
+        slower["message"]
+    assert _status_table((out / "report.md").read_text())["slower"]["unjudged"] == "1"
+    baseline = tmp_path / "baseline.jsonl"
+    baseline.write_text("".join(json.dumps({**row, "status": "ok", "feasible": True, "duration_s": 3.5})
+                                + "\n" for row in rows.values()))
+    gate = with_toys("check", baseline, out)
+    stdout, _ = gate.communicate(timeout=60)
+    assert gate.returncode == 1 and "| feasibility | table4 / slower / seed 0 | feasible, 3.5000 s | unjudged |" \
+        in stdout, stdout
 
 
 def _status_table(text: str) -> dict:
