@@ -184,9 +184,12 @@ def build_parser() -> argparse.ArgumentParser:
     export = commands.add_parser("export", help="export a run for a controller, or a results folder for "
                                  "Planner Arena", description=(
                                      "DIR RUN_ID --csv: a CSV a robot controller can stream (time, joint positions "
-                                     "and velocities of run RUN_ID). DIR --planner-arena FILE: append every run of "
-                                     "DIR to FILE, an OMPL Planner Arena database (created if missing; a file that "
-                                     "is not one is refused); runs already in FILE are skipped."))
+                                     "and velocities of run RUN_ID), at --rate from t = 0, the last row at the end of "
+                                     "the motion; runs the judge rejected (unless --allow-infeasible), trajectory "
+                                     "files with non-finite samples, outside DIR or not matching their run are "
+                                     "refused. DIR --planner-arena FILE: append every run of DIR to FILE, an OMPL "
+                                     "Planner Arena database (created if missing; a file that is not one is "
+                                     "refused); runs already in FILE are skipped."))
     export.add_argument("out_dir", metavar="DIR", type=Path, help="a results folder")
     export.add_argument("run_id", metavar="RUN_ID", nargs="?", help="the run (see results.jsonl); with --csv")
     kind = export.add_mutually_exclusive_group(required=True)
@@ -198,6 +201,9 @@ def build_parser() -> argparse.ArgumentParser:
     export.add_argument("--controller", action="store_true",
                         help="with --csv: joint angles in the vendor controller's convention (Robot.to_controller)")
     export.add_argument("--out", metavar="FILE", type=Path, help="with --csv: destination (default beside the npz)")
+    export.add_argument("--allow-infeasible", action="store_true",
+                        help="with --csv: export a run the judge rejected too (for inspection; never stream it to an "
+                             "arm)")
     export.set_defaults(handler=_export)
     return parser
 
@@ -339,7 +345,8 @@ def _export(args, command: str) -> int:
         from bench.report.planner_arena import export_planner_arena
 
         csv_options = [name for name, given in (("RUN_ID", args.run_id is not None), ("--rate", args.rate is not None),
-                                                ("--controller", args.controller), ("--out", args.out is not None))
+                                                ("--controller", args.controller), ("--out", args.out is not None),
+                                                ("--allow-infeasible", args.allow_infeasible))
                        if given]
         if csv_options:
             raise InputError(f"--planner-arena exports the whole folder; {', '.join(csv_options)} belong(s) to --csv")
@@ -349,7 +356,8 @@ def _export(args, command: str) -> int:
 
     if args.run_id is None:
         raise InputError("--csv needs the RUN_ID of the run to export (see DIR/results.jsonl)")
-    print(write_csv(args.out_dir, args.run_id, 200.0 if args.rate is None else args.rate, args.controller, args.out))
+    print(write_csv(args.out_dir, args.run_id, 200.0 if args.rate is None else args.rate, args.controller, args.out,
+                    args.allow_infeasible))
     return OK
 
 

@@ -21,6 +21,7 @@ wide factor keep the gate from flaking on a shared machine.
 from __future__ import annotations
 
 import json
+import math
 import statistics
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -134,12 +135,53 @@ def _read_perf(path: Path) -> dict | None:
         return None
     if not isinstance(data, dict) or data.get("kind") != PERF_KIND:
         return None
-    calibration = data.get("calibration_s")
-    methods = data.get("methods")
-    if not isinstance(calibration, (int, float)) or calibration <= 0 or not isinstance(methods, dict) or not all(
-            isinstance(entry, dict) and "planning_time_s" in entry and "failed" in entry for entry in methods.values()):
-        raise InputError(f"{path}: a perf file without calibration_s or per-method planning_time_s / failed")
+    _check_perf(data, path)
     return data
+
+
+def _check_perf(data: dict, path: Path) -> None:
+    """Every field of a perf file the gate reads, checked before any comparison.
+
+    Raises
+    ------
+    InputError
+        naming the first field that is missing or of the wrong type (NaN and infinities
+        included): ``calibration_s`` a positive number; ``methods`` an object whose entries have
+        ``failed`` (an integer >= 0) and ``planning_time_s`` (null, or median / min / max in s,
+        numbers >= 0).
+    """
+    def fail(field: str, expected: str, value) -> None:
+        got = "nothing (missing)" if value is _MISSING else json.dumps(value)[:60]
+        raise InputError(f"{path}: {field}: expected {expected}, got {got}")
+
+    if not _number(data.get("calibration_s")) or data["calibration_s"] <= 0:
+        fail("calibration_s", "a positive number of seconds", data.get("calibration_s", _MISSING))
+    methods = data.get("methods", _MISSING)
+    if not isinstance(methods, dict):
+        fail("methods", "an object of methods", methods)
+    for name, entry in methods.items():
+        where = f"methods.{name}"
+        if not isinstance(entry, dict):
+            fail(where, "an object", entry)
+        failed = entry.get("failed", _MISSING)
+        if not isinstance(failed, int) or isinstance(failed, bool) or failed < 0:
+            fail(f"{where}.failed", "an integer >= 0", failed)
+        times = entry.get("planning_time_s", _MISSING)
+        if times is None:
+            continue
+        if not isinstance(times, dict):
+            fail(f"{where}.planning_time_s", "null or an object with median, min and max (s)", times)
+        for key in ("median", "min", "max"):
+            if not _number(times.get(key)) or times[key] < 0:
+                fail(f"{where}.planning_time_s.{key}", "a number of seconds >= 0", times.get(key, _MISSING))
+
+
+_MISSING = object()
+
+
+def _number(value) -> bool:
+    """Whether ``value`` is a finite int or float (not a bool)."""
+    return isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
 
 
 def compare_results(baseline: list[dict], current: list[dict]) -> CheckResult:

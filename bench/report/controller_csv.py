@@ -1,10 +1,15 @@
 """A stored trajectory as a CSV a robot controller can stream: time, joint positions, velocities.
 
-The CSV is sampled on a uniform grid at ``rate_hz`` from ``t = 0`` until the first grid time at
-or after the end of the motion; samples past the end hold the goal at rest, so every step is
-the same and the last row is the goal with zero velocity. Values between the stored samples
-(the npz holds one every <= 1 ms) are cubic Hermite interpolations of the stored position and
-velocity (velocity: of the stored velocity and acceleration), accurate to O(step^4).
+The CSV is sampled on a uniform grid at ``rate_hz`` from ``t = 0``, and its last row is the
+end of the motion, ``t = T`` exactly (the last step may be shorter than the others), so the
+file always ends at the goal. Values between the stored samples (the npz holds one every
+<= 1 ms) are cubic Hermite interpolations of the stored position and velocity (velocity: of the
+stored velocity and acceleration), accurate to O(step^4).
+
+A CSV is what a user streams to a real arm, so nothing is taken on trust: a run the judge
+rejected is refused (unless ``allow_infeasible``), and so is a trajectory file with non-finite
+samples, one that does not match its row, one outside the results folder, or one longer than
+the judge accepts.
 """
 
 from __future__ import annotations
@@ -15,16 +20,19 @@ from pathlib import Path
 import numpy as np
 
 import robots
-from bench.errors import InputError
-from bench.sweep.results_file import ResultSet
+from bench.errors import InputError, os_failure
+from bench.judge import MAX_DURATION_S
+from bench.sweep.results_file import ResultSet, inside
 from bench.sweep.trajectory_file import read_npz
 
 #: highest export rate: the stored trajectories are sampled at 1 kHz or finer
 MAX_RATE_HZ = 1000.0
+#: most rows of a CSV: the longest trajectory the judge accepts at the highest rate, and its end
+MAX_ROWS = int(MAX_DURATION_S * MAX_RATE_HZ) + 2
 
 
 def write_csv(out_dir: Path, run_id: str, rate_hz: float, controller: bool = False,
-              dest: Path | None = None) -> Path:
+              dest: Path | None = None, allow_infeasible: bool = False) -> Path:
     """Write the trajectory of run ``run_id`` as CSV.
 
     Columns: ``t_s``, ``q1_rad`` .. ``q<dof>_rad``, ``qd1_rad_per_s`` .. ``qd<dof>_rad_per_s``.
@@ -37,6 +45,7 @@ def write_csv(out_dir: Path, run_id: str, rate_hz: float, controller: bool = Fal
     controller : map the joints to the vendor controller's convention (``Robot.to_controller``,
         of the run's robot) instead of the model's convention
     dest : the CSV to write; default beside the npz: ``<run_id>[_controller]_<rate>hz.csv``
+    allow_infeasible : export a run the judge rejected (for inspection, never for an arm)
 
     Returns
     -------
@@ -45,8 +54,11 @@ def write_csv(out_dir: Path, run_id: str, rate_hz: float, controller: bool = Fal
     Raises
     ------
     InputError
-        for an unknown run, a run without a stored trajectory, a rate out of range, or
-        ``controller`` when the run's robot is not recorded.
+        for an unknown run, a run the judge did not find feasible (without ``allow_infeasible``;
+        the message gives the judge's reasons), a run without a stored trajectory, a trajectory
+        file outside the folder, unreadable, with non-finite samples, not matching its row's
+        duration or too long, a rate out of range, or ``controller`` when the run's robot is not
+        recorded.
     """
     if not isinstance(rate_hz, (int, float)) or not 0 < rate_hz <= MAX_RATE_HZ:
         raise InputError(f"--rate: expected a rate in (0, {MAX_RATE_HZ:g}] Hz (the stored trajectory is "
@@ -56,10 +68,16 @@ def write_csv(out_dir: Path, run_id: str, rate_hz: float, controller: bool = Fal
     if row is None:
         known = ", ".join(r["run_id"] for r in results.rows[:3])
         raise InputError(f"{results.folder}: no run {run_id!r} (run ids look like: {known}, ...)")
+    if not row["feasible"] and not allow_infeasible:
+        reasons = "; ".join(row.get("reasons") or [row.get("message") or ""]) or "no reason recorded"
+        raise InputError(f"run {run_id!r} is not judge-feasible (status {row['status']}: {reasons}); a CSV is what a "
+                         "controller streams to an arm: pass --allow-infeasible to export it anyway")
+    if row.get("trajectory") and inside(results.folder, row["trajectory"]) is None:
+        raise InputError(f"run {run_id!r}: its trajectory {row['trajectory']!r} leads outside {results.folder}")
     npz = results.trajectory_file(row)
     if npz is None:
         raise InputError(f"run {run_id!r} has no stored trajectory (status {row['status']})")
-    t, q, qd = resample(read_npz(npz), rate_hz)
+    t, q, qd = resample(_checked(read_npz(npz), npz, row), rate_hz)
     if controller:
         robot_name = results.robot_of(row["task"])
         if not robot_name:
@@ -77,12 +95,31 @@ def write_csv(out_dir: Path, run_id: str, rate_hz: float, controller: bool = Fal
         np.savetxt(dest, np.column_stack([t, q, qd]), delimiter=",", header=header, comments="",
                    fmt=["%.6f"] + ["%.9f"] * (2 * dof))
     except OSError as error:
-        raise InputError(f"{dest}: cannot write the CSV: {error.strerror or error}") from None
+        raise os_failure(error, f"{dest}: cannot write the CSV") from None
     return dest
 
 
+def _checked(arrays: dict[str, np.ndarray], path: Path, row: dict) -> dict[str, np.ndarray]:
+    """``arrays`` of the trajectory file ``path`` of ``row``, if they can be streamed: finite,
+    from t = 0 increasing to the row's duration, at most the judge's longest duration."""
+    t = arrays["t"]
+    for name, values in arrays.items():
+        if not np.all(np.isfinite(values)):
+            raise InputError(f"{path}: {name} holds NaN or infinite samples; refusing to export them")
+    duration = float(t[-1])
+    steps = np.diff(t)
+    if t[0] != 0 or np.any(steps < 0) or (duration > 0 and np.any(steps == 0)) or duration > MAX_DURATION_S:
+        raise InputError(f"{path}: t must increase from 0 to at most {MAX_DURATION_S:g} s, got {t[0]:.6g} to "
+                         f"{duration:.6g} s")
+    expected = row.get("duration_s")
+    if expected is not None and not np.isclose(duration, expected, rtol=1e-9, atol=1e-12):
+        raise InputError(f"{path}: ends at t = {duration:.9g} s but its run {row['run_id']!r} lasts {expected:.9g} s: "
+                         "the file does not belong to the run")
+    return arrays
+
+
 def resample(arrays: dict[str, np.ndarray], rate_hz: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Positions and velocities on a uniform grid at ``rate_hz``.
+    """Positions and velocities at ``k / rate_hz`` before the end of the motion, and at its end.
 
     Parameters
     ----------
@@ -91,18 +128,23 @@ def resample(arrays: dict[str, np.ndarray], rate_hz: float) -> tuple[np.ndarray,
 
     Returns
     -------
-    t : (K,) s, ``k / rate_hz`` for k = 0 .. ceil(duration * rate_hz)
-    q : (K, dof) rad, the goal after the end of the motion
-    qd : (K, dof) rad/s, zero after the end of the motion
+    t : (K,) s, ``k / rate_hz`` for every k with ``k / rate_hz < duration``, then ``duration``
+    q : (K, dof) rad
+    qd : (K, dof) rad/s
+
+    Raises
+    ------
+    InputError
+        when K would exceed :data:`MAX_ROWS`.
     """
     stored = arrays["t"]
     duration = float(stored[-1])
-    count = math.ceil(duration * rate_hz - 1e-9) + 1
-    t = np.arange(count) / rate_hz
-    inside = np.minimum(t, duration)
-    q = hermite(stored, arrays["q"], arrays["qd"], inside)
-    qd = hermite(stored, arrays["qd"], arrays["qdd"], inside)
-    qd[t > duration] = 0.0
+    steps = math.ceil(duration * rate_hz * (1 - 1e-12))  # grid times strictly before the end
+    if steps + 1 > MAX_ROWS:
+        raise InputError(f"a {duration:.6g} s motion at {rate_hz:g} Hz needs {steps + 1:,} rows, more than {MAX_ROWS:,}")
+    t = np.append(np.arange(steps) / rate_hz, duration)
+    q = hermite(stored, arrays["q"], arrays["qd"], t)
+    qd = hermite(stored, arrays["qd"], arrays["qdd"], t)
     return t, q, qd
 
 

@@ -85,8 +85,11 @@ def read_npz(path: Path) -> dict[str, np.ndarray]:
     """
     try:
         with np.load(path, allow_pickle=False) as data:
+            if "t" in data and data["t"].size > MAX_SAMPLES:  # bound the memory before reading the rest
+                raise InputError(f"{path}: {data['t'].size:,} samples, more than a trajectory file holds "
+                                 f"({MAX_SAMPLES:,})")
             arrays = {name: data[name] for name in ARRAYS if name in data}
-    except (OSError, ValueError) as error:
+    except (OSError, ValueError, EOFError) as error:
         raise InputError(f"{path}: not a readable trajectory file: {error}") from None
     missing = [name for name in ARRAYS if name not in arrays]
     if missing:

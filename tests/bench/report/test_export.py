@@ -1,4 +1,5 @@
-"""CSV export: uniform grid, the trajectory's values, rest at the goal, controller convention, bad input."""
+"""CSV export: uniform grid ending at the goal, the trajectory's values, controller convention, bad input
+(the files it refuses: tests/bench/test_untrusted_files.py)."""
 
 from __future__ import annotations
 
@@ -38,12 +39,11 @@ def test_csv_samples_the_trajectory_on_a_uniform_grid(folder, paper_problem):
     trajectory = RuckigPlanner().plan(paper_problem).trajectory
     t = data[:, 0]
     assert len(t) == int(np.ceil(trajectory.duration * 100)) + 1
-    assert np.allclose(np.diff(t), 0.01, atol=1e-6)
-    assert t[-2] < trajectory.duration <= t[-1]
-    inside = t <= trajectory.duration
-    q, qd, _, _ = trajectory.evaluate(t[inside])
-    assert np.abs(data[inside, 1:7] - q).max() < 1e-8  # rad; the file holds 9 decimals
-    assert np.abs(data[inside, 7:] - qd).max() < 1e-6  # rad/s
+    assert np.allclose(np.diff(t[:-1]), 0.01, atol=1e-6)  # uniform ...
+    assert t[-2] < trajectory.duration and t[-1] == pytest.approx(trajectory.duration, abs=1e-6)  # ... to the end
+    q, qd, _, _ = trajectory.evaluate(t)
+    assert np.abs(data[:, 1:7] - q).max() < 1e-8  # rad; the file holds 9 decimals
+    assert np.abs(data[:, 7:] - qd).max() < 1e-6  # rad/s
     assert np.allclose(data[0, 1:7], paper_problem.q_start, atol=1e-9)
     assert np.allclose(data[-1, 1:7], paper_problem.q_goal, atol=1e-9)
     assert np.all(data[-1, 7:] == 0) and np.all(data[0, 7:] == 0)
