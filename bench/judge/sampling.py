@@ -1,10 +1,12 @@
 """Where the judge looks: its sample times, and reading a trajectory it does not trust.
 
-``sample_times`` gives the judge's samples (uniform, plus both sides of every breakpoint);
-``read_duration``, ``read_breakpoints`` and ``evaluate_checked`` read a trajectory and raise
-:class:`Unusable`, with the reason in words, for anything that cannot be judged (a non-finite
-or negative duration, values of the wrong shape, NaN or inf, an ``evaluate`` that raises).
-See ``docs/judge.md`` for why the offsets and steps are what they are.
+``sample_times`` gives the judge's samples (uniform, plus both sides of every breakpoint), with
+a step and an offset scaled down for short motions (:func:`step`, :func:`resolution`), so that
+every motion has samples inside it and is resolved as finely, relative to its duration, as a
+1 s (a 1 ms) one; ``read_duration``, ``read_breakpoints`` and ``evaluate_checked`` read a
+trajectory and raise :class:`Unusable`, with the reason in words, for anything that cannot be
+judged (a non-finite or negative duration, values of the wrong shape, NaN or inf, an
+``evaluate`` that raises). See ``docs/judge.md`` for why the offsets and steps are what they are.
 """
 
 from __future__ import annotations
@@ -18,11 +20,32 @@ MAX_STEP_S = 1e-3
 #: than the tolerance; small enough that a jump shows: a jump in qdd of more than
 #: jerk limit * 2e-6 s exceeds the jerk limit.
 BREAKPOINT_OFFSET_S = 1e-6
-#: samples closer than this to the previous sample are dropped, s
+#: samples closer than this to the previous sample are dropped, s (scaled like the offset)
 MIN_SPACING_S = BREAKPOINT_OFFSET_S / 2
 #: the judge refuses longer trajectories (no rest-to-rest arm motion takes an hour), s
-MAX_DURATION_S = 3600.0#: samples evaluated at once (bounds the memory for long trajectories)
+MAX_DURATION_S = 3600.0
+#: samples evaluated at once (bounds the memory for long trajectories)
 CHUNK_SAMPLES = 1 << 16
+#: a motion shorter than this is sampled with a step scaled to its duration (at least 1000
+#: steps inside every motion), s
+STEP_REFERENCE_S = 1.0
+#: a motion shorter than this has its breakpoint offset (the judge's resolution) scaled to its
+#: duration, 1e-3 of it, s
+OFFSET_REFERENCE_S = 1e-3
+
+
+def step(duration: float) -> float:
+    """The largest step of the uniform sampling of a motion of ``duration`` s: :data:`MAX_STEP_S`,
+    scaled down for motions shorter than :data:`STEP_REFERENCE_S`."""
+    return MAX_STEP_S * min(1.0, duration / STEP_REFERENCE_S)
+
+
+def resolution(duration: float) -> float:
+    """The judge's resolution for a motion of ``duration`` s, s: the offset of the samples on
+    either side of a breakpoint (:data:`BREAKPOINT_OFFSET_S`, scaled down for motions shorter
+    than :data:`OFFSET_REFERENCE_S`), half the width over which a jump is seen, and the
+    narrowest interval the consistency check splits."""
+    return BREAKPOINT_OFFSET_S * min(1.0, duration / OFFSET_REFERENCE_S)
 
 
 class Unusable(Exception):
@@ -32,7 +55,8 @@ class Unusable(Exception):
 def sample_times(duration: float, breakpoints: np.ndarray) -> np.ndarray:
     """The judge's sample times: uniform with step <= :data:`MAX_STEP_S` from 0 to ``duration``,
     plus ``b -+ BREAKPOINT_OFFSET_S`` for every breakpoint ``b`` inside, no two closer than
-    :data:`MIN_SPACING_S` (both ends always kept).
+    :data:`MIN_SPACING_S` (both ends always kept); the step scaled by :func:`step`, the offset and
+    the spacing by :func:`resolution` for short motions.
 
     Parameters
     ----------
@@ -45,13 +69,16 @@ def sample_times(duration: float, breakpoints: np.ndarray) -> np.ndarray:
     """
     if duration == 0:
         return np.zeros(1)
-    grid = np.linspace(0.0, duration, int(np.ceil(duration / MAX_STEP_S)) + 1)
-    sides = np.concatenate([breakpoints - BREAKPOINT_OFFSET_S, breakpoints + BREAKPOINT_OFFSET_S])
-    sides = sides[(sides >= MIN_SPACING_S) & (sides <= duration - MIN_SPACING_S)]
+    offset = resolution(duration)
+    spacing = offset * (MIN_SPACING_S / BREAKPOINT_OFFSET_S)
+    grid = np.linspace(0.0, duration, int(np.ceil(duration / step(duration))) + 1)
+    sides = np.concatenate([breakpoints - offset, breakpoints + offset])
+    sides = sides[(sides >= spacing) & (sides <= duration - spacing)]
     t = np.unique(np.concatenate([grid, sides]))
-    keep = np.diff(t, prepend=-np.inf) >= MIN_SPACING_S
+    keep = np.diff(t, prepend=-np.inf) >= spacing
     keep[-1] = True
     return t[keep]
+
 
 def read_duration(trajectory) -> float:
     try:

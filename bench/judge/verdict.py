@@ -8,7 +8,7 @@ import numpy as np
 
 from bench.judge.kinematic import BOUNDARY_NAMES, RATIO_NAMES, check_boundary, check_samples
 from bench.judge.sampling import (CHUNK_SAMPLES, Unusable, evaluate_checked, read_breakpoints, read_duration,
-                                  sample_times)
+                                  resolution, sample_times)
 from methods.problem import Problem
 from methods.trajectory import Trajectory
 
@@ -71,12 +71,18 @@ def judge(problem: Problem, trajectory: Trajectory) -> Verdict:
     try:
         duration = read_duration(trajectory)
         times = sample_times(duration, read_breakpoints(trajectory))
+        offset = resolution(duration)
         ends = evaluate_checked(trajectory, np.array([0.0, duration]), problem.dof)
-        boundary_error, findings = check_boundary(problem, ends)
+        # a jump from rest is seen over the width the judge straddles a breakpoint with
+        boundary_error, findings = check_boundary(problem, ends, 2 * offset)
         worst = {name: np.zeros(problem.dof) for name in RATIO_NAMES}
+
+        def evaluate(t: np.ndarray) -> np.ndarray:
+            return evaluate_checked(trajectory, t, problem.dof)
+
         for start in range(0, max(len(times) - 1, 1), CHUNK_SAMPLES):
             t = times[start:start + CHUNK_SAMPLES + 1]
-            ratios, chunk_findings = check_samples(problem, t, evaluate_checked(trajectory, t, problem.dof))
+            ratios, chunk_findings = check_samples(problem, t, evaluate(t), evaluate, offset)
             for name in RATIO_NAMES:
                 worst[name] = np.maximum(worst[name], ratios[name])
             for key, (severity, text) in chunk_findings.items():

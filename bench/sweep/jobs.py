@@ -7,6 +7,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from bench.sweep.folder import TRAJECTORY_DIR
 from bench.sweep.results_file import STATUSES
 from bench.sweep.suite import MethodConfig, Suite, TaskSpec
 
@@ -52,7 +53,7 @@ class RunJob:
     @property
     def trajectory_path(self) -> str:
         """Where its trajectory file goes, relative to the results folder."""
-        return f"trajectories/{self.run_id}.npz"
+        return f"{TRAJECTORY_DIR}/{self.run_id}.npz"
 
     def row(self, status: str, planning_time_s: float | None, *, verdict: dict | None = None,
             message: str = "", reasons=None, stats: dict | None = None, trajectory: bool = False) -> dict:

@@ -134,7 +134,9 @@ def test_help_everywhere(command, capsys):
     with pytest.raises(SystemExit) as exit_:
         main([*command, "--help"])
     assert exit_.value.code == 0
-    assert capsys.readouterr().out.startswith(f"usage: trajbench {' '.join(command)}".rstrip())
+    out = capsys.readouterr().out
+    assert out.startswith(f"usage: trajbench {' '.join(command)}".rstrip())
+    assert "exit codes:\n  0    ok\n" in out and "\n  3    the environment failed: disk full" in out  # every --help
 
 
 def test_report_re_exports_from_the_store_and_renders(swept, capsys):

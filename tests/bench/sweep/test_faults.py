@@ -21,7 +21,7 @@ from bench.sweep.trajectory_file import read_npz
 
 from fault_planners import FAULT_REGISTRY
 from harness_helpers import PAPER_SUITE, with_methods
-from sweep_helpers import SHORT_TASK, group_is_gone, interrupt_group, stored, wait_for_rows, with_toys
+from sweep_helpers import SHORT_TASK, group_is_gone, interrupt_group, stored, trajbench, wait_for_rows, with_toys
 
 
 def _suite_file(folder: Path, *methods: str, extra: str = "") -> Path:
@@ -192,3 +192,37 @@ def test_a_second_runner_on_the_same_folder_refuses_and_the_first_finishes(tmp_p
     assert sorted(stored(out)) == ["table4__ruckig__s0", "table4__toy-sleep__s0"]
     with sqlite3.connect(out / STORE_FILE) as db:
         assert db.execute("SELECT COUNT(*) FROM sweeps").fetchone()[0] == 1  # the refused ones wrote nothing
+
+
+def test_short_moves_are_judged_soundly_through_the_command_line(tmp_path):
+    """poly3 on a 1e-10 rad move is not feasible below the bound (its jump from rest is seen);
+    poly5 on a 1e-6 rad move is feasible (its derivatives agree)."""
+    tiny = PAPER_SUITE.replace("q_goal = [0.0, 1.5708, 0.0, -1.5708, 0.0, 0.0]",
+                               "q_goal = [0.5236000001, 0.0, 2.0944, 1.0472, 1.5708, 1.0472]")
+    short = PAPER_SUITE.replace('name = "table4"', 'name = "micro"').replace(
+        "q_goal = [0.0, 1.5708, 0.0, -1.5708, 0.0, 0.0]", "q_goal = [0.5236, 0.0, 2.0944, 1.0472, 1.570801, 1.0472]")
+    suite = tmp_path / "tiny.toml"
+    suite.write_text(with_methods(tiny + short[short.index("[[tasks]]"):], 'name = "poly3"', 'name = "poly5"'))
+    out = tmp_path / "out"
+    process = with_toys("run", suite, "--out", out, "--workers", "0", "--no-report", "--quiet")
+    _, stderr = process.communicate(timeout=120)
+    assert process.returncode == 0, stderr
+    rows = {row["run_id"]: row for row in map(json.loads, (out / "results.jsonl").read_text().splitlines())}
+    assert rows["table4__poly3__s0"]["status"] == "infeasible" and rows["table4__poly3__s0"]["gap"] < 0
+    assert rows["table4__poly3__s0"]["violated"] == ["boundary"]
+    assert rows["micro__poly5__s0"]["status"] == "ok" and rows["micro__poly5__s0"]["gap"] > 0
+    assert all(row["gap"] >= 0 for row in rows.values() if row["feasible"])
+
+
+def test_a_feasible_run_below_the_bound_stops_the_sweep_loudly_and_is_not_stored(tmp_path):
+    """A defect of the bound (here made on purpose: twice the true bound) or of the judge is the
+    harness's, never a row: exit 1 and one line."""
+    suite = _suite_file(tmp_path, 'name = "ruckig"')
+    out = tmp_path / "out"
+    done = trajbench("run", suite, "--out", out, "--workers", "0", "--no-report", "--quiet",
+                     prelude="import bench.sweep.runner as runner; bound = runner.lower_bound; "
+                             "runner.lower_bound = lambda problem: 2 * bound(problem)")
+    assert done.returncode == 1 and done.stderr.count("\n") == 1 and "Traceback" not in done.stderr, done.stderr
+    assert "run 'table4__ruckig__s0' is judged feasible in 3.48526 s, below its certified lower bound 6.97052 s " \
+           "(gap -50.00%): a defect of trajbench's judge or bound, not a result; it was not stored" in done.stderr
+    assert stored(out) == {} and (out / "results.jsonl").read_text() == ""
