@@ -18,7 +18,7 @@ from pathlib import Path
 from bench.errors import InputError
 from bench.sweep.files import temporaries
 from bench.sweep.results_file import METADATA_FILE, RESULTS_FILE, read_rows
-from bench.sweep.store import COMPANION_SUFFIXES, STORE_FILE, ResultStore
+from bench.sweep.store import COMPANION_SUFFIXES, FIELDS, STORE_FILE, ResultStore
 
 REPORT_FILE = "report.md"
 FIGURES_DIR = "figures"
@@ -82,8 +82,8 @@ def check_export(folder: Path, store_rows: list[dict]) -> None:
     except InputError as error:
         raise InputError(f"{folder / RESULTS_FILE} cannot be read ({error}) but {folder / STORE_FILE} holds "
                          f"{len(store_rows)} runs: {hint}") from None
-    stored = {row["run_id"]: row for row in store_rows}
-    foreign = [row["run_id"] for row in exported if stored.get(row["run_id"]) != row]
+    stored = {row["run_id"]: _fields(row) for row in store_rows}
+    foreign = [row["run_id"] for row in exported if stored.get(row["run_id"]) != _fields(row)]
     if foreign:
         raise InputError(f"{folder / RESULTS_FILE} holds {len(foreign)} run(s) that {folder / STORE_FILE} lacks or "
                          f"holds differently (e.g. {foreign[0]!r}): they do not belong together; {hint}")
@@ -113,6 +113,11 @@ def export_store(folder: Path) -> None:
         check_export(folder, rows)
         if not (folder / RESULTS_FILE).is_file() or len(read_rows(folder)) < len(rows):
             store.export(folder)
+
+
+def _fields(row: dict) -> dict:
+    """A row with every field of the store, None where it has none (an older row has no robot)."""
+    return {name: row.get(name) for name in FIELDS}
 
 
 class Backup:

@@ -82,15 +82,17 @@ def test_a_newer_schema_is_refused(tmp_path):
         pass
     with sqlite3.connect(tmp_path / STORE_FILE) as db:
         db.execute("PRAGMA user_version = 99")
-    with pytest.raises(InputError, match="schema version 99, this trajbench reads versions 1 to 2"):
+    with pytest.raises(InputError, match="schema version 99, this trajbench reads versions 1 to 3"):
         ResultStore.open(tmp_path)
 
 
 def test_a_version_1_store_gets_the_robot_column(tmp_path):
-    """A store written before rows carried their robot opens, its rows with robot None."""
-    from bench.sweep.store import _SCHEMA, SCHEMA_VERSION
+    """A store written before rows carried their robot opens, its rows with robot None, and is
+    migrated to the current schema when written to."""
+    from bench.sweep.store import _SCHEMA, APPLICATION_ID, SCHEMA_VERSION
 
-    old = _SCHEMA.replace("    robot TEXT,\n", "").replace(f"user_version = {SCHEMA_VERSION}", "user_version = 1")
+    old = _SCHEMA.replace("    robot TEXT,\n", "").replace(f"user_version = {SCHEMA_VERSION}", "user_version = 1") \
+        .replace(f"PRAGMA application_id = {APPLICATION_ID};", "")
     with sqlite3.connect(tmp_path / STORE_FILE) as db:
         db.executescript(old)
         db.execute("INSERT INTO sweeps (started_at, metadata) VALUES ('then', '{}')")
@@ -100,7 +102,9 @@ def test_a_version_1_store_gets_the_robot_column(tmp_path):
                    f"({', '.join('?' * (len(columns) + 2))})",
                    [json.dumps(old_row[name], sort_keys=True, separators=(",", ":")) if isinstance(old_row[name], (dict, list))
                     else old_row[name] for name in columns] + [1, "then"])
-    with ResultStore(tmp_path) as store:
+    with ResultStore.open(tmp_path) as store:  # read as it is
+        assert [row["robot"] for row in store.rows()] == [None]
+    with ResultStore.open(tmp_path, writable=True) as store:
         store.insert(_row(task="new"), store.add_sweep({}))
         rows = {row["task"]: row for row in store.rows()}
     assert rows["old"]["robot"] is None and rows["new"]["robot"] == "aubo_i5"
