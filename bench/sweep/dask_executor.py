@@ -30,7 +30,7 @@ from contextlib import suppress
 from typing import Iterator, Mapping, Sequence
 
 from bench.errors import EnvironmentFailure, InputError
-from bench.sweep.executor import JUDGE_TIME_LIMIT_S, ExecutorError
+from bench.sweep.executor import JUDGE_TIME_LIMIT_S, ExecutorError, unjudged_message
 from bench.sweep.jobs import RunJob, RunResult
 from bench.sweep.worker import describe, execute
 
@@ -228,9 +228,8 @@ class DaskExecutor:
                 yield RunResult(flight.job.row("timeout", flight.elapsed(), message=(
                     f"no result within the time limit of {self.time_limit_s:g} s; the run was {outcome}")))
             else:
-                yield RunResult(flight.job.row("unjudged", flight.planning_time_s, message=(
-                    f"planned in {flight.planning_time_s:.3g} s, but judging its trajectory (and writing its file) "
-                    f"took longer than the judging limit of {self.judge_time_limit_s:g} s; the run was {outcome}")))
+                yield RunResult(flight.job.row("unjudged", flight.planning_time_s, message=unjudged_message(
+                    flight.planning_time_s, self.judge_time_limit_s, f"the run was {outcome}")))
 
     def _threads(self) -> int:
         return sum(self._client.nthreads().values())

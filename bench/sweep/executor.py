@@ -14,12 +14,12 @@ go on (not a method's fault) raises :class:`ExecutorError`.
   back, so it computes while the runner stores), kills and replaces a worker past the time
   limit of planning (the run becomes a ``timeout`` row) or of judging (``unjudged``), or one
   that died (a ``failed`` row), and goes on.
+- :class:`bench.sweep.dask_executor.DaskExecutor` (``--executor dask``) does the same on a Dask
+  cluster.
 
 The time limit bounds ``plan`` alone: a worker reports when planning is done, and from then
 the judging limit (:data:`JUDGE_TIME_LIMIT_S` by default, generous) bounds judging the
 trajectory and encoding its file.
-- :class:`bench.sweep.dask_executor.DaskExecutor` (``--executor dask``) does the same on a Dask
-  cluster.
 """
 
 from __future__ import annotations
@@ -172,8 +172,8 @@ class LocalExecutor:
                     yield _unfinished(job, "timeout", elapsed, f"no result within the time limit of "
                                                                f"{self.time_limit_s:g} s; the worker was killed")
                 else:
-                    yield _unfinished(job, "unjudged", planning_time_s, _unjudged(planning_time_s,
-                                                                                   self.judge_time_limit_s))
+                    yield _unfinished(job, "unjudged", planning_time_s,
+                                      unjudged_message(planning_time_s, self.judge_time_limit_s))
 
     def _start_worker(self) -> "_Worker":
         parent_end, child_end = self._context.Pipe()
@@ -247,10 +247,10 @@ def _unfinished(job: RunJob, status: str, elapsed_s: float, message: str) -> Run
     return RunResult(job.row(status, elapsed_s, message=message))
 
 
-def _unjudged(planning_time_s: float, judge_time_limit_s: float) -> str:
-    """The message of a run planned in time whose judging took too long."""
+def unjudged_message(planning_time_s: float, judge_time_limit_s: float, outcome: str = "the worker was killed") -> str:
+    """The message of a run planned in time whose judging took too long; ``outcome`` what became of it."""
     return (f"planned in {planning_time_s:.3g} s, but judging its trajectory (and writing its file) took longer "
-            f"than the judging limit of {judge_time_limit_s:g} s; the worker was killed")
+            f"than the judging limit of {judge_time_limit_s:g} s; {outcome}")
 
 
 def _exit_text(process) -> str:
