@@ -28,6 +28,12 @@ BASIS = np.array([[-1.0, 3.0, -3.0, 1.0],
                   [-3.0, 0.0, 3.0, 0.0],
                   [1.0, 4.0, 1.0, 0.0]]) / 6.0
 
+#: (3, 3) the u-derivative rows of :data:`BASIS` (u^3, u^2, u) acting on the increments
+#: T[i+1] - T[i], T[i+2] - T[i+1], T[i+3] - T[i+2] instead of on T[i:i+4] (each row sums to
+#: zero, so its weights are the suffix sums of the row): the derivatives of t on segment i then
+#: depend on 3 increments only, not on every earlier one through the cumulative sum
+INCREMENT_BASIS = np.array([[row[k:].sum() for k in (1, 2, 3)] for row in BASIS[:3]])
+
 
 # ----------------------------------------------------------------------------------------------
 # Backend-agnostic core (NumPy arrays or CasADi matrices)

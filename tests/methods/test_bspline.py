@@ -143,3 +143,11 @@ def test_core_functions_accept_casadi_symbols():
     _, qd, qdd, qddd = trajectory.evaluate(t_symbolic)
     for symbolic, numeric in zip(motion, (qd[0], qdd[0], qddd[0])):
         np.testing.assert_allclose(symbolic, numeric, rtol=1e-9)
+
+
+def test_increment_basis_gives_the_time_derivatives_from_local_increments():
+    rng = np.random.default_rng(4)
+    increments = rng.uniform(0.3, 0.7, 9)
+    coefficients = bspline.segment_coefficients(bspline.time_control_points(increments))  # (7, 4)
+    for segment in range(7):
+        np.testing.assert_allclose(bspline.INCREMENT_BASIS @ increments[segment:segment + 3], coefficients[segment, :3])

@@ -1,12 +1,15 @@
-"""bspline-nlp: the optimum of the GA's B-spline family, judge-feasible, never worse than the GA."""
+"""bspline-nlp: the optimum of the GA's B-spline family by SQP or IPOPT, judge-feasible,
+deterministic whatever ran before, never worse than the GA."""
 
 from __future__ import annotations
 
+import numpy as np
 import pytest
 
 from bench import judge
 from bench import lower_bound
 from methods import REGISTRY, PlanStatus
+from methods import bspline_nlp
 from methods.bspline_ga import BSplineGAPlanner
 from methods.bspline_nlp import BsplineNlpPlanner
 
@@ -30,15 +33,52 @@ def test_registered_and_deterministic_by_default():
     assert BsplineNlpPlanner(init="ga").stochastic is True
 
 
-def test_paper_task_reaches_the_family_optimum(planner, paper_problem):
-    plan = planner.plan(paper_problem)
+@pytest.mark.parametrize("solver", ["auto", "sqp", "ipopt"])
+def test_paper_task_reaches_the_family_optimum_with_every_solver(paper_problem, solver):
+    plan = BsplineNlpPlanner(solver=solver).plan(paper_problem)
     assert plan.status is PlanStatus.OK, plan.message
-    assert plan.stats["ipopt_status"] == "Solve_Succeeded"
+    assert plan.stats["solver"] == ("ipopt" if solver == "ipopt" else "sqp")
+    assert plan.stats["status"] in ("Solve_Succeeded", "Search_Direction_Becomes_Too_Small")
     assert plan.stats["iterations"] > 0 and plan.stats["build_time_s"] > 0
     verdict = judge(paper_problem, plan.trajectory)
     assert verdict.feasible, verdict.reasons
-    assert verdict.duration_s == pytest.approx(PAPER_OPTIMUM, rel=1e-3)
+    assert verdict.duration_s == pytest.approx(PAPER_OPTIMUM, abs=1e-4)
     assert verdict.duration_s <= plan.stats["common_time_duration_s"] <= plan.stats["initial_duration_s"]
+
+
+def test_ten_segments_take_ipopt_few_iterations(paper_problem):
+    """The phase-2 start is scaled back inside the limits: it once began infeasible and crawled
+    for 205 iterations at a tiny barrier (docs/methods.md)."""
+    plan = BsplineNlpPlanner(segments=10, solver="ipopt").plan(paper_problem)
+    assert plan.status is PlanStatus.OK, plan.message
+    assert plan.stats["iterations"] <= 60
+    assert plan.trajectory.duration == pytest.approx(3.50191, abs=1e-4)
+
+
+@pytest.mark.parametrize("solver", ["sqp", "ipopt"])
+def test_the_result_does_not_depend_on_what_ran_before(paper_problem, short_problem, random_problem, solver):
+    """No solver memory survives a plan: qpOASES would hot-start from the last plan's working set."""
+    other = random_problem(3)
+    alone = BsplineNlpPlanner(solver=solver).plan(paper_problem).trajectory
+    planner = BsplineNlpPlanner(solver=solver)
+    for problem in (short_problem, other, paper_problem, other):
+        planner.plan(problem)
+    after = planner.plan(paper_problem).trajectory
+    assert after.duration == alone.duration
+    np.testing.assert_array_equal(after.T, alone.T)
+    np.testing.assert_array_equal(after.Q, alone.Q)
+
+
+def test_auto_falls_back_to_ipopt_where_the_sqp_fails(paper_problem, monkeypatch):
+    """With 11 segments the SQP fails (why auto stops at 10); IPOPT then solves."""
+    monkeypatch.setattr(bspline_nlp, "SQP_MAX_SEGMENTS", 11)
+    alone = BsplineNlpPlanner(segments=11, solver="sqp").plan(paper_problem)
+    assert alone.status is PlanStatus.FAILED and "the SQP failed" in alone.message
+    plan = BsplineNlpPlanner(segments=11).plan(paper_problem)
+    assert plan.status is PlanStatus.OK, plan.message
+    assert plan.stats["solver"] == "ipopt"
+    assert "free_time_sqp_status" in plan.stats or "common_time_sqp_status" in plan.stats
+    assert judge(paper_problem, plan.trajectory).feasible
 
 
 def test_limits_hold_on_the_whole_trajectory_and_the_bound_holds(planner, three_problems):
@@ -90,12 +130,15 @@ def test_polishing_the_ga_never_loses_to_the_ga(paper_problem, seed):
     assert again.trajectory.duration == plan.trajectory.duration
 
 
-def test_an_ipopt_failure_is_a_failed_plan(paper_problem):
-    plan = BsplineNlpPlanner(max_iter=1).plan(paper_problem)
+@pytest.mark.parametrize("solver", ["auto", "ipopt"])
+def test_a_solver_failure_is_a_failed_plan(paper_problem, solver):
+    plan = BsplineNlpPlanner(max_iter=1, solver=solver).plan(paper_problem)
     assert plan.status is PlanStatus.FAILED
     assert plan.trajectory is None
-    assert plan.stats["ipopt_status"] == "Maximum_Iterations_Exceeded"
-    assert "Maximum_Iterations_Exceeded" in plan.message
+    assert plan.stats["common_time_solver"] == "ipopt"  # auto tried the SQP first
+    assert plan.stats["common_time_status"] == "Maximum_Iterations_Exceeded"
+    assert "IPOPT failed in the common time phase: Maximum_Iterations_Exceeded" in plan.message
+    assert ("common_time_sqp_status" in plan.stats) == (solver == "auto")
 
 
 @pytest.mark.parametrize("options, words", [
@@ -104,6 +147,7 @@ def test_an_ipopt_failure_is_a_failed_plan(paper_problem):
     ({"margin": 1.0}, "margin"),
     ({"tolerance": 0.0}, "tolerance"),
     ({"init": "random"}, "init"),
+    ({"solver": "snopt"}, "solver"),
     ({"init": "ga", "segments": 20}, "segments=7"),
     ({"knots": 7}, "unknown option 'knots'"),
 ])

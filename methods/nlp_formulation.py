@@ -1,0 +1,276 @@
+"""The bspline-nlp problem in CasADi symbols: decision variables, objective, constraint blocks.
+
+The variables are those of ``bspline-ga``: the positive increments of the time control points
+and the free interior ratio control points (one per control point shared by every joint, or
+one per joint with ``per_joint``). The objective is the duration. The constraints are a tuple
+of :class:`ConstraintBlock` (rows, and how to bound them for a Problem): :func:`kinematic_limits`
+(velocity, acceleration, jerk at the sample points) and :func:`joint_range`. A new block
+(torque at the sample points, collision) is one more function of :class:`SplineVariables`
+returning a ConstraintBlock, with its own problem data as extra parameters; the solvers
+(:mod:`methods.nlp_solvers`) see only the assembled :class:`Formulation`.
+
+Time derivatives are written from the local increments (:data:`methods.bspline.INCREMENT_BASIS`),
+so every row depends on the 3
+increments and 4 ratio control points of its own segment: the Jacobian and the Hessian are
+banded. Why and what it changed: ``docs/methods.md#bspline-nlp``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Callable
+
+import casadi
+import numpy as np
+
+from methods import bspline
+from methods.problem import Problem
+
+#: lower bound of every time-control-point increment, s (keeps dt/du > 0 strictly)
+MIN_INCREMENT_S = 1e-3
+
+
+@dataclass(frozen=True)
+class NlpShape:
+    """What the CasADi problem depends on (everything else is a parameter or a bound)."""
+
+    dof: int
+    segments: int
+    samples: int
+    per_joint: bool
+
+    @property
+    def free(self) -> int:
+        """Free interior control points."""
+        return self.segments - 3
+
+    @property
+    def ratio_columns(self) -> int:
+        return self.dof if self.per_joint else 1
+
+    @property
+    def increments(self) -> int:
+        return self.segments + 2
+
+    @property
+    def variables(self) -> int:
+        return self.increments + self.free * self.ratio_columns
+
+
+@dataclass(frozen=True)
+class SplineVariables:
+    """The decision variables and the problem data of one shape, as CasADi symbols.
+
+    Attributes
+    ----------
+    shape : NlpShape
+    increments : SX (increments,) s
+    ratios : SX (free, ratio_columns), the free ratio control points
+    data : SX (5 dof,) = [q_start; q_goal; velocity; acceleration; jerk]
+    """
+
+    shape: NlpShape
+    increments: casadi.SX
+    ratios: casadi.SX
+    data: casadi.SX
+
+    @classmethod
+    def of(cls, shape: NlpShape) -> SplineVariables:
+        return cls(shape, casadi.SX.sym("increments", shape.increments),
+                   casadi.SX.sym("ratios", shape.free, shape.ratio_columns), casadi.SX.sym("data", 5 * shape.dof))
+
+    @property
+    def x(self) -> casadi.SX:
+        """The decision vector: increments, then the ratios column-major."""
+        return casadi.vertcat(self.increments, casadi.vec(self.ratios))
+
+    def data_rows(self) -> list[casadi.SX]:
+        """q_start, q_goal, velocity, acceleration, jerk, each an SX row (1, dof)."""
+        dof = self.shape.dof
+        return [self.data[i * dof:(i + 1) * dof].T for i in range(5)]
+
+    def duration(self) -> casadi.SX:
+        """The motion time, s (linear in the increments)."""
+        T = bspline.time_control_points(self.increments)
+        return (T[-3] + 4 * T[-2] + T[-1]) / 6
+
+    def segment(self, index: int) -> SegmentExpressions:
+        """The power-basis coefficients of segment ``index`` (time from its 3 local increments,
+        ratios from its 4 control points), from which derivatives at any u follow."""
+        k = self.shape.ratio_columns
+        rho = bspline.clamped_control_points(np.zeros(k), np.ones(k), self.ratios)  # (n, k)
+        time = [sum(bspline.INCREMENT_BASIS[r, j] * self.increments[index + j] for j in range(3)) for r in range(3)]
+        return SegmentExpressions(time, bspline.BASIS @ rho[index:index + 4, :])
+
+    def interior_positions(self) -> casadi.SX:
+        """The free joint control points, SX (free, dof) rad."""
+        q_start, q_goal = self.data_rows()[:2]
+        free, dof = self.shape.free, self.shape.dof
+        to_joints = np.ones((1, dof)) if self.shape.ratio_columns == 1 else np.eye(dof)
+        return casadi.repmat(q_start, free, 1) + (self.ratios @ to_joints) * casadi.repmat(q_goal - q_start, free, 1)
+
+
+@dataclass(frozen=True)
+class SegmentExpressions:
+    """One segment's coefficients: ``time`` [c3, c2, c1] of t(u) (SX scalars, s) and ``ratio``
+    (4, ratio_columns), rows u^3, u^2, u, 1 of rho(u)."""
+
+    time: list
+    ratio: casadi.SX
+
+    def derivatives(self, u: float):
+        """Velocity, acceleration, jerk at ``u`` in ratio units (per unit of q_goal - q_start):
+        each SX (1, ratio_columns)."""
+        c3, c2, c1 = self.time
+        t1, t2, t3 = 3 * c3 * u * u + 2 * c2 * u + c1, 6 * c3 * u + 2 * c2, 6 * c3
+        return bspline.parametric_derivatives(t1, t2, t3, *bspline.power_derivatives(self.ratio, u)[1:])
+
+
+@dataclass(frozen=True)
+class ConstraintBlock:
+    """Rows of the constraint vector g with their bounds.
+
+    Attributes
+    ----------
+    name : what the rows constrain, e.g. "kinematic limits"
+    rows : SX (m,), functions of the decision vector, the shape's data and ``parameters``
+    bounds : (problem, margin) -> (lower (m,), upper (m,))
+    time_orders : (m,) int, k where the row scales exactly as 1/c^k when every time control
+        point is multiplied by c (velocity 1, acceleration 2, jerk 3), or None when it does not
+        (a torque row: gravity does not scale with time)
+    parameters : SX (extra,), problem data only this block needs (default none)
+    values : problem -> (extra,) the values of ``parameters``
+    """
+
+    name: str
+    rows: casadi.SX
+    bounds: Callable[[Problem, float], tuple[np.ndarray, np.ndarray]]
+    time_orders: np.ndarray | None = None
+    parameters: casadi.SX = field(default_factory=lambda: casadi.SX(0, 1))
+    values: Callable[[Problem], np.ndarray] = lambda problem: np.zeros(0)
+
+
+def sample_points(shape: NlpShape) -> list[list[tuple[float, tuple[int, ...]]]]:
+    """Per segment, the sample u values and which derivatives (0 V, 1 A, 2 J) are imposed there.
+
+    The jerk jumps at the knots, so it is imposed at both ends of every segment. Velocity and
+    acceleration are continuous, so a knot is imposed once (as u = 0 of the later segment: a
+    repeated row would make the active constraints linearly dependent), and not at the two
+    ends of the motion, where both are zero by the clamping.
+    """
+    u = np.linspace(0.0, 1.0, shape.samples)
+    return [[(float(value), (0, 1, 2) if 0 < i < len(u) - 1 or (i == 0 and segment > 0) else (2,))
+             for i, value in enumerate(u)]
+            for segment in range(shape.segments)]
+
+
+def kinematic_limits(variables: SplineVariables) -> ConstraintBlock:
+    """|V|, |A|, |J| <= (1 - margin) x limit at :func:`sample_points`, normalised by the limits.
+
+    Rows: every velocity row, then every acceleration row, then every jerk row (sample-major
+    within each). With shared ratios joint j's velocity is ``V_rho (q_goal_j - q_start_j)``,
+    so one row per sample, scaled by ``max_j |q_goal_j - q_start_j| / limit_j``, is the same
+    constraint as one row per joint; with ``per_joint`` there is one row per joint.
+    """
+    shape = variables.shape
+    q_start, q_goal, *limits = variables.data_rows()
+    displacement = q_goal - q_start  # (1, dof)
+    if shape.per_joint:
+        scales = [displacement / limit for limit in limits]  # (1, dof) each
+    else:
+        scales = [casadi.mmax(casadi.fabs(displacement) / limit) for limit in limits]
+    rows = ([], [], [])
+    for segment, sampled in enumerate(sample_points(shape)):
+        expressions = variables.segment(segment)
+        for u, orders in sampled:
+            derivatives = expressions.derivatives(u)
+            for order in orders:
+                rows[order].append(derivatives[order] * scales[order])
+    columns = [casadi.vec(casadi.vertcat(*r)) for r in rows]
+    time_orders = np.concatenate([np.full(c.shape[0], order + 1) for order, c in enumerate(columns)])
+
+    def bounds(problem: Problem, margin: float):
+        return np.full(len(time_orders), margin - 1.0), np.full(len(time_orders), 1.0 - margin)
+
+    return ConstraintBlock("kinematic limits", casadi.vertcat(*columns), bounds, time_orders)
+
+
+def joint_range(variables: SplineVariables) -> ConstraintBlock:
+    """The free joint control points inside the joint range (sufficient for the whole path by
+    the convex-hull property); rows (free x dof), column-major."""
+    free = variables.shape.free
+
+    def bounds(problem: Problem, margin: float):
+        limits = problem.robot.limits
+        return np.repeat(limits.position_lower, free), np.repeat(limits.position_upper, free)
+
+    return ConstraintBlock("joint range", casadi.vec(variables.interior_positions()), bounds)
+
+
+#: the blocks of bspline-nlp, in the order of g
+BLOCKS: tuple[Callable[[SplineVariables], ConstraintBlock], ...] = (kinematic_limits, joint_range)
+
+
+@dataclass(frozen=True)
+class Formulation:
+    """The assembled NLP: minimise ``f`` over ``x`` subject to the blocks' rows ``g``.
+
+    Attributes
+    ----------
+    variables : SplineVariables
+    blocks : tuple of ConstraintBlock, in the order of g
+    x, p, f, g : SX decision vector, parameters (the shape's data, then every block's
+        parameters), objective (s) and constraint rows
+    """
+
+    variables: SplineVariables
+    blocks: tuple[ConstraintBlock, ...]
+    x: casadi.SX
+    p: casadi.SX
+    f: casadi.SX
+    g: casadi.SX
+
+    @classmethod
+    def build(cls, shape: NlpShape, block_builders=BLOCKS) -> Formulation:
+        variables = SplineVariables.of(shape)
+        blocks = tuple(build(variables) for build in block_builders)
+        p = casadi.vertcat(variables.data, *(block.parameters for block in blocks))
+        return cls(variables, blocks, variables.x, p, variables.duration(), casadi.vertcat(*(b.rows for b in blocks)))
+
+    @property
+    def shape(self) -> NlpShape:
+        return self.variables.shape
+
+    def common_time(self) -> tuple[casadi.SX, casadi.SX, casadi.SX]:
+        """Phase 1's (x, f, g): every increment equal to one variable ``step``."""
+        step = casadi.SX.sym("step")
+        f, g = casadi.substitute([self.f, self.g], [self.variables.increments],
+                                 [casadi.repmat(step, self.shape.increments, 1)])
+        return casadi.vertcat(step, casadi.vec(self.variables.ratios)), f, g
+
+    def parameters(self, problem: Problem) -> np.ndarray:
+        """The value of ``p`` for ``problem``."""
+        data = [problem.q_start, problem.q_goal, problem.velocity, problem.acceleration, problem.jerk]
+        return np.concatenate(data + [block.values(problem) for block in self.blocks])
+
+    def bounds(self, problem: Problem, margin: float) -> dict:
+        """lbx, ubx, lbg, ubg of the free-time problem."""
+        lower, upper = zip(*(block.bounds(problem, margin) for block in self.blocks))
+        shape = self.shape
+        ratio_count = shape.variables - shape.increments
+        return {"lbx": np.concatenate([np.full(shape.increments, MIN_INCREMENT_S), np.full(ratio_count, -np.inf)]),
+                "ubx": np.full(shape.variables, np.inf),
+                "lbg": np.concatenate(lower), "ubg": np.concatenate(upper)}
+
+    def time_scale(self, g: np.ndarray, margin: float) -> float:
+        """The factor c on every increment that puts the time-scalable rows (``time_orders``) of
+        ``g`` (evaluated at some x) exactly on their limit (1 - margin): c = max_k (|g_k| /
+        (1 - margin))^(1 / order_k). Rows of other blocks are left out."""
+        start, factor = 0, 0.0
+        for block in self.blocks:
+            count = block.rows.shape[0]
+            if block.time_orders is not None and count:
+                part = np.abs(g[start:start + count]) / (1.0 - margin)
+                factor = max(factor, float(np.max(part ** (1.0 / block.time_orders))))
+            start += count
+        return factor if np.isfinite(factor) and factor > 0 else 1.0

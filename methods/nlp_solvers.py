@@ -1,0 +1,166 @@
+"""The two solvers of bspline-nlp on one CasADi problem (x, p, f, g): SQP and IPOPT.
+
+- :class:`SqpSolver`: CasADi's ``sqpmethod`` with qpOASES and the exact Hessian of the
+  Lagrangian, made positive definite by clipping its eigenvalues (``eigen-clip``).
+- :class:`IpoptSolver`: IPOPT (MUMPS), optionally warm-started from given multipliers.
+
+Both are deterministic: the same start and problem data give the same result whatever was
+solved before. IPOPT keeps no state between calls. CasADi's qpOASES interface does (it
+hot-starts every QP from the last working set, across calls), so the SQP builds a fresh
+``sqpmethod`` for every solve from derivative functions built once (about 0.5 ms), keeping one
+template instance alive so that the qpOASES plugin is not unloaded and reloaded (about 7 ms).
+qpOASES prints a banner on stdout when its memory is allocated; construction runs with file
+descriptor 1 silenced. Why these choices and what they cost: ``docs/methods.md#bspline-nlp``.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import ctypes
+import functools
+import os
+import time
+from dataclasses import dataclass
+
+import casadi
+import numpy as np
+
+#: SQP statuses that end at a KKT point: converged, or no QP step left (the QP's optimality
+#: conditions with a zero step are the NLP's first-order conditions, whatever the Hessian)
+_SQP_CONVERGED = ("Solve_Succeeded", "Search_Direction_Becomes_Too_Small")
+
+#: the largest constraint violation an SQP result may have (rows are O(1): normalised limits, rad)
+_SQP_FEASIBILITY = 1e-8
+
+
+@dataclass(frozen=True)
+class Solution:
+    """The outcome of one solve.
+
+    Attributes
+    ----------
+    x : (n,) the final point (also when the solve failed)
+    lam_g, lam_x : multipliers of the constraints and of the bounds
+    solver : "sqp" or "ipopt"
+    status : the solver's return status
+    iterations : its iteration count
+    success : converged to a feasible KKT point
+    time_s : wall time of the solve, s (for an SQP including its fresh construction)
+    """
+
+    x: np.ndarray
+    lam_g: np.ndarray
+    lam_x: np.ndarray
+    solver: str
+    status: str
+    iterations: int
+    success: bool
+    time_s: float
+
+
+def _flat(value) -> np.ndarray:
+    return np.asarray(value, dtype=float).ravel()
+
+
+class IpoptSolver:
+    """IPOPT on (x, p, f, g).
+
+    Parameters
+    ----------
+    x, p, f, g : CasADi SX decision vector, parameters, objective, constraints
+    tolerance, max_iter : IPOPT's ``tol`` and ``max_iter``
+    warm_options : IPOPT options for a warm start (empty for a cold one)
+    """
+
+    name = "ipopt"
+
+    def __init__(self, x, p, f, g, tolerance: float, max_iter: int, warm_options: dict):
+        options = {"print_time": False, "ipopt.print_level": 0, "ipopt.sb": "yes",
+                   "ipopt.tol": tolerance, "ipopt.max_iter": max_iter, **warm_options}
+        self._solver = casadi.nlpsol("bspline_nlp_ipopt", "ipopt", {"x": x, "p": p, "f": f, "g": g}, options)
+
+    def solve(self, x0, bounds: dict, p, lam_g0=None, lam_x0=None) -> Solution:
+        start = time.perf_counter()
+        warm = {} if lam_g0 is None else {"lam_g0": lam_g0, "lam_x0": lam_x0}
+        result = self._solver(x0=x0, p=p, **warm, **bounds)
+        stats = self._solver.stats()
+        return Solution(_flat(result["x"]), _flat(result["lam_g"]), _flat(result["lam_x"]), self.name,
+                        stats["return_status"], int(stats["iter_count"]), bool(stats["success"]),
+                        time.perf_counter() - start)
+
+
+class SqpSolver:
+    """CasADi ``sqpmethod`` + qpOASES, exact Hessian with eigenvalues clipped, fresh per solve.
+
+    Parameters
+    ----------
+    x, p, f, g : CasADi SX decision vector, parameters, objective, constraints
+    tolerance : ``tol_pr`` and ``tol_du``
+    max_iter : SQP iterations
+    """
+
+    name = "sqp"
+
+    def __init__(self, x, p, f, g, tolerance: float, max_iter: int):
+        lam_f, lam_g = casadi.SX.sym("lam_f"), casadi.SX.sym("lam_g", g.shape[0])
+        jac_fg = casadi.Function("jac_fg", [x, p], [f, casadi.gradient(f, x), g, casadi.jacobian(g, x)],
+                                 ["x", "p"], ["f", "grad_f_x", "g", "jac_g_x"])
+        hess_lag = casadi.Function("hess_lag", [x, p, lam_f, lam_g],
+                                   [casadi.hessian(lam_f * f + casadi.dot(lam_g, g), x)[0]],
+                                   ["x", "p", "lam_f", "lam_g"], ["hess_gamma_x_x"])
+        self._fg = casadi.Function("bspline_nlp_fg", [x, p], [f, g])
+        X, P = casadi.MX.sym("x", x.shape[0]), casadi.MX.sym("p", p.shape[0])
+        F, G = self._fg(X, P)
+        self._problem = {"x": X, "p": P, "f": F, "g": G}
+        self._options = {"qpsol": "qpoases", "qpsol_options": {"printLevel": "none", "error_on_fail": False},
+                         "convexify_strategy": "eigen-clip", "hessian_approximation": "exact",
+                         "jac_fg": jac_fg, "hess_lag": hess_lag, "max_iter": max_iter,
+                         "tol_pr": tolerance, "tol_du": tolerance, "error_on_fail": False,
+                         "print_header": False, "print_iteration": False, "print_status": False, "print_time": False}
+        self._template = self._fresh()  # keeps the qpOASES plugin loaded
+
+    def _fresh(self) -> casadi.Function:
+        with _quiet_stdout():
+            return casadi.nlpsol("bspline_nlp_sqp", "sqpmethod", self._problem, self._options)
+
+    def solve(self, x0, bounds: dict, p, lam_g0=None, lam_x0=None) -> Solution:
+        start = time.perf_counter()
+        solver = self._fresh()
+        warm = {} if lam_g0 is None else {"lam_g0": lam_g0, "lam_x0": lam_x0}
+        result = solver(x0=x0, p=p, **warm, **bounds)
+        try:
+            stats = solver.stats()
+            status, iterations = stats["return_status"], int(stats["iter_count"])
+        except RuntimeError:  # CasADi cannot name some failures (an unset status string)
+            status, iterations = "Unknown_Failure", 0
+        x, g = _flat(result["x"]), _flat(result["g"])
+        violation = np.max(np.maximum(np.maximum(g - bounds["ubg"], bounds["lbg"] - g), 0.0), initial=0.0)
+        success = status in _SQP_CONVERGED and bool(np.all(np.isfinite(x)) and violation <= _SQP_FEASIBILITY)
+        return Solution(x, _flat(result["lam_g"]), _flat(result["lam_x"]), self.name, status, iterations,
+                        success, time.perf_counter() - start)
+
+
+@functools.lru_cache(maxsize=1)
+def _libc() -> ctypes.CDLL:
+    return ctypes.CDLL(None)
+
+
+@contextlib.contextmanager
+def _quiet_stdout():
+    """Silence standard output inside the block: CasADi forwards its plugins' prints (qpOASES's
+    banner) to Python's ``sys.stdout``, plain C code prints to file descriptor 1; both go to
+    /dev/null, with every buffer flushed on both sides so that nothing else is lost."""
+    with open(os.devnull, "w") as null, contextlib.redirect_stdout(null):
+        try:
+            saved = os.dup(1)
+        except OSError:  # no file descriptor 1 (a closed or embedded stdout)
+            yield
+            return
+        _libc().fflush(None)
+        os.dup2(null.fileno(), 1)
+        try:
+            yield
+        finally:
+            _libc().fflush(None)
+            os.dup2(saved, 1)
+            os.close(saved)
