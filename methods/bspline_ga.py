@@ -12,10 +12,13 @@ points Q):
 - ``bspline-uniform`` / ``bspline-random`` (Table 4, exps. 2, 3): fixed uniform / seeded random
   interior ratios, only the time genes searched.
 
-Fitness: the paper's eqs. (15)-(16), the maxima sampled at ``samples`` u per segment; with
-``time_scaling`` (default) every individual is scaled onto the limits, so the fitness ranks
-shapes by their shortest feasible duration. The winner is re-measured at
-:data:`DENSE_SAMPLES` per segment and rescaled on that measurement.
+Fitness: the paper's eqs. (15)-(16) with the exact maxima of |velocity|, |acceleration|, |jerk|
+on every segment (roots of their critical polynomials, :mod:`methods.spline_maxima`; equal to
+``numpy.roots``-based maxima to ~1e-14 relative on every individual measured, never above them);
+with ``time_scaling`` (default) every individual is scaled onto the limits, so the fitness
+ranks shapes by their shortest feasible duration. The winner is re-measured independently at
+:data:`DENSE_SAMPLES` samples per segment. :meth:`PenaltyFitness.evaluate` is the batch API
+(decoded genes -> durations, maxima, fitness).
 
 Usage: ``BSplineGAPlanner(population=100, generations=100).plan(problem, seed=0)``. Every
 option is a field of :class:`BSplineGAOptions`. How exact the fitness is, where the defaults
@@ -31,7 +34,7 @@ from typing import Literal
 
 import numpy as np
 
-from methods import bspline, ga
+from methods import bspline, ga, spline_maxima
 from methods.options import build_options
 from methods.plan import Plan, PlanStatus, stationary_plan
 from methods.problem import Problem
@@ -247,7 +250,8 @@ class BSplineSearchOptions:
     bits : bits per gene
     coding : "gray" or "binary" coding of the genes
     K, K_t, K_V, K_A, K_J : coefficients of eqs. (15)-(16)
-    samples : u samples per segment (both ends included) of the method's own limit check
+    samples : grid points per segment (both ends included) from which the method's own limit
+        check finds the exact maxima (:mod:`methods.spline_maxima`)
     margin : relative safety margin of that check (critical values = limits x (1 - margin))
     time_scaling : scale every individual's time law onto the limits (docs/methods.md)
     time_range : (low, high) decoding range of the time genes, in units of D*/7 (docs/methods.md)
@@ -264,7 +268,7 @@ class BSplineSearchOptions:
     K_V: float = 10.0
     K_A: float = 10.0
     K_J: float = 1.0
-    samples: int = 16
+    samples: int = 8
     margin: float = 1e-3
     time_scaling: bool = True
     time_range: tuple[float, float] = (0.5, 2.0)
@@ -339,13 +343,14 @@ class BSplineGAPlanner:
         result = ga.run(fitness, layout.low, layout.high, self.settings, rng)
         found_feasible = result.best_feasible_values is not None
         winner = result.best_feasible_values if found_feasible else result.best_values
-        T, R = fitness.control_points(winner[None])
-        T, dense_check = fitness.dense_check(T, R)
+        chosen = fitness.evaluate(winner[None])
+        T, dense_check = fitness.dense_check(chosen.T, chosen.R)
+        R = chosen.R
         feasible = dense_check["feasible"]
         trajectory = bspline.ParametricBSplineTrajectory(T[0], problem.q_start + R[0] * problem.displacement)
         stats = {
             "history": {"best_fitness": result.history_fitness.tolist(),
-                        "best_duration_s": PenaltyFitness.durations(fitness.control_points(result.history_values)[0]).tolist(),
+                        "best_duration_s": fitness.evaluate(result.history_values).durations.tolist(),
                         "best_feasible_duration_s": _best_feasible_durations(fitness, result.history_feasible_values),
                         "evaluations": result.history_evaluations.tolist()},
             # the GA's own clock at each generation's end: a timing, so outside the reproducible history
@@ -370,7 +375,7 @@ def _best_feasible_durations(fitness, history: np.ndarray) -> list[float | None]
     found = ~np.isnan(history).any(axis=1)
     durations = [None] * len(history)
     if found.any():
-        values = PenaltyFitness.durations(fitness.control_points(history[found])[0])
+        values = fitness.evaluate(history[found]).durations
         for index, value in zip(np.flatnonzero(found), values):
             durations[index] = float(value)
     return durations
@@ -408,8 +413,32 @@ class BSplineRandomPlanner(BSplineGAPlanner):
         return ClampedLayout(FixedShape(rng.uniform(low, high, size=(INTERIOR, 1))), time_range)
 
 
+@dataclass(frozen=True)
+class Evaluation:
+    """A population decoded and measured by the method's own check (arrays over individuals).
+
+    Attributes
+    ----------
+    T : (pop, n) s, time control points (time-scaled onto the limits when the option says so)
+    R : (pop, n, columns), ratio control points
+    durations : (pop,) s, of T
+    ratios : (3, pop), the largest exact maximum / critical value over the joints of T:
+        velocity, acceleration, jerk
+    fitness : (pop,), eqs. (15)-(16)
+    feasible : (pop,) bool, within the critical values by the method's own check
+    """
+
+    T: np.ndarray
+    R: np.ndarray
+    durations: np.ndarray
+    ratios: np.ndarray
+    fitness: np.ndarray
+    feasible: np.ndarray
+
+
 class PenaltyFitness:
-    """Eqs. (15)-(16) over a population, with the method's own feasibility check.
+    """Eqs. (15)-(16) over a population, with the method's own feasibility check: the batch API
+    from decoded genes to durations and constraint maxima (:meth:`evaluate`).
 
     Parameters
     ----------
@@ -427,6 +456,10 @@ class PenaltyFitness:
         self.critical = [np.rad2deg(limit) * (1 - options.margin)
                          for limit in (problem.velocity, problem.acceleration, problem.jerk)]
         self.weights = (options.K_V, options.K_A, options.K_J)
+        # ratio maxima -> largest joint maximum / critical value: per joint, or the worst joint
+        per_joint = [np.rad2deg(self.scale) / critical for critical in self.critical]
+        self._column_weights = (per_joint if layout.columns > 1
+                                else [np.max(w, keepdims=True) for w in per_joint])
 
     @staticmethod
     def durations(T: np.ndarray) -> np.ndarray:
@@ -434,80 +467,80 @@ class PenaltyFitness:
         knots = bspline.knot_times(T)
         return knots[:, -1] - knots[:, 0]
 
-    def maxima(self, T: np.ndarray, R: np.ndarray, samples: int) -> list[np.ndarray]:
-        """Max |velocity|, |acceleration|, |jerk|: three (pop, dof) arrays, deg/s^k, at ``samples`` u per segment."""
+    def sampled_maxima(self, T: np.ndarray, R: np.ndarray, samples: int) -> list[np.ndarray]:
+        """Max |velocity|, |acceleration|, |jerk| sampled at ``samples`` u per segment (the dense
+        re-check's independent measurement): three (pop, dof) arrays, deg/s^k."""
         return [np.rad2deg(extremum * self.scale) for extremum in bspline.population_extrema(T, R, samples)]
 
     def ratios(self, maxima: list[np.ndarray]) -> np.ndarray:
         """(3, pop) the largest maximum / critical value over the joints: velocity, acceleration, jerk."""
         return np.array([np.max(m / c, axis=1) for m, c in zip(maxima, self.critical)])
 
-    def scale_factors(self, maxima: list[np.ndarray]) -> np.ndarray:
+    @staticmethod
+    def scale_factors(ratios: np.ndarray) -> np.ndarray:
         """(pop,) the factor c on T putting the maxima on the critical values (V ~ 1/c, A ~ 1/c^2,
-        J ~ 1/c^3), raised by 1e-9 against rounding; inf where none exists."""
+        J ~ 1/c^3; ``ratios`` (3, pop) as :meth:`ratios`), raised by 1e-9 against rounding; inf
+        where none exists."""
         with np.errstate(invalid="ignore", divide="ignore"):
-            factor = np.max([ratio ** (1 / k) for k, ratio in enumerate(self.ratios(maxima), start=1)], axis=0)
+            factor = np.maximum(np.maximum(ratios[0], np.sqrt(ratios[1])), np.cbrt(ratios[2]))
         return np.where(np.isfinite(factor) & (factor > 0), factor * (1 + 1e-9), np.inf)
 
-    @staticmethod
-    def rescaled(maxima: list[np.ndarray], factor: np.ndarray) -> list[np.ndarray]:
-        """The maxima after T is multiplied by ``factor`` (pop,)."""
-        return [m / factor[:, None] ** k for k, m in enumerate(maxima, start=1)]
-
     def dense_check(self, T: np.ndarray, R: np.ndarray):
-        """The winner re-measured at :data:`DENSE_SAMPLES` (docs/methods.md), rescaled if time scaling is on.
+        """The winner re-measured independently by sampling at :data:`DENSE_SAMPLES` u per
+        segment (docs/methods.md); with time scaling T is slowed down if that measurement finds
+        a limit exceeded (it never did: the fitness's maxima are exact), never sped up.
 
         Parameters
         ----------
-        T : (1, n) s ;  R : (1, n, columns), as :meth:`control_points` returns them
+        T : (1, n) s ;  R : (1, n, columns), as :meth:`evaluate` returns them
 
         Returns
         -------
         T : (1, n) s, the time control points to return
         check : dict, JSON-ready: ``samples``, ``ratios_before_rescale`` and ``ratios`` (largest
             dense maximum / critical value over the joints, per quantity), ``time_rescale`` (the
-            factor applied to T, 1 without time scaling) and ``feasible``
+            factor applied to T) and ``feasible``
         """
-        maxima = self.maxima(T, R, DENSE_SAMPLES)
-        before = self.ratios(maxima)[:, 0]
-        factor = np.ones(1)
+        before = self.ratios(self.sampled_maxima(T, R, DENSE_SAMPLES))[:, 0]
+        factor = 1.0
         if self.options.time_scaling:
-            found = self.scale_factors(maxima)
-            factor = np.where(np.isfinite(found), found, 1.0)
-            T = T * factor[:, None]
-            maxima = self.rescaled(maxima, factor)
-        after = self.ratios(maxima)[:, 0]
+            found = self.scale_factors(before[:, None])[0]
+            factor = found if np.isfinite(found) and found > 1.0 else 1.0
+        T = T * factor
+        after = before / factor ** np.arange(1, 4)
         names = ("velocity", "acceleration", "jerk")
         feasible = bool(bspline.is_time_monotone(T)[0] and np.all(after <= 1.0))
         return T, {"samples": DENSE_SAMPLES, "ratios_before_rescale": dict(zip(names, before.tolist())),
-                   "ratios": dict(zip(names, after.tolist())), "time_rescale": float(factor[0]),
+                   "ratios": dict(zip(names, after.tolist())), "time_rescale": float(factor),
                    "feasible": feasible}
 
-    def evaluate(self, values: np.ndarray):
-        """T (pop, n) s (time-scaled if the option says so), R (pop, n, columns), fitness, feasible."""
+    def evaluate(self, values: np.ndarray) -> Evaluation:
+        """Decode, measure (exact maxima), time-scale if the option says so, and rank, for a
+        population of decoded genes (pop, genes)."""
         T, R = self.layout.control_points(values)
-        maxima = self.maxima(T, R, self.options.samples)  # (pop, dof) deg/s^k
-        monotone = bspline.is_time_monotone(T)
-        if self.options.time_scaling:
-            factor = self.scale_factors(maxima)
-            T = T * factor[:, None]
-            maxima = self.rescaled(maxima, factor)
+        extrema = spline_maxima.population_maxima(T, R, self.options.samples)  # (pop, columns) each
+        ratios = np.stack([(m * w).max(axis=1) if len(w) > 1 else m[:, 0] * w[0]
+                           for m, w in zip(extrema, self._column_weights)])
+        monotone = np.all(np.isfinite(ratios), axis=0)  # the maxima are inf where t(u) is not monotone
+        durations = self.durations(T)
         penalty = np.zeros(len(values))
-        within = monotone.copy()
-        for maximum, critical, weight in zip(maxima, self.critical, self.weights):
-            exceeded = maximum > critical
-            penalty += weight * np.sum(np.where(exceeded, maximum, 0.0), axis=1)
-            within &= ~np.any(exceeded, axis=1)
+        within = monotone
+        if self.options.time_scaling:  # every individual onto the limits: no penalty can apply
+            factor = self.scale_factors(ratios)
+            T, durations = T * factor[:, None], durations * factor
+            with np.errstate(invalid="ignore"):
+                ratios = ratios / factor ** np.arange(1, 4)[:, None]
+        else:
+            for extremum, critical, weight in zip(extrema, self.critical, self.weights):
+                maximum = np.rad2deg(extremum * self.scale)  # (pop, dof) deg/s^k
+                exceeded = maximum > critical
+                penalty += weight * np.sum(np.where(exceeded, maximum, 0.0), axis=1)
+                within = within & ~np.any(exceeded, axis=1)
         with np.errstate(invalid="ignore"):
-            fitness = self.options.K / (self.options.K_t * self.durations(T) + penalty)
+            fitness = self.options.K / (self.options.K_t * durations + penalty)
         fitness = np.where(np.isfinite(fitness) & monotone, fitness, 0.0)
-        return T, R, fitness, within & np.isfinite(fitness) & (fitness > 0)
-
-    def control_points(self, values: np.ndarray):
-        """T (pop, n) s and R (pop, n, columns) as judged (time-scaled if the option says so)."""
-        T, R, _, _ = self.evaluate(values)
-        return T, R
+        return Evaluation(T, R, durations, ratios, fitness, within & np.isfinite(fitness) & (fitness > 0))
 
     def __call__(self, values: np.ndarray):
-        _, _, fitness, feasible = self.evaluate(values)
-        return fitness, feasible
+        evaluation = self.evaluate(values)
+        return evaluation.fitness, evaluation.feasible

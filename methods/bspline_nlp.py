@@ -63,7 +63,7 @@ _WARM_START = {"ipopt.warm_start_init_point": "yes", "ipopt.mu_init": 1e-5,
 #: the bspline-ga options that ``init="ga"`` hands its inner GA (GA option -> NLP option); the
 #: inner GA's other options are bspline-ga's defaults
 INNER_GA_OPTIONS = {"population": "ga_population", "generations": "ga_generations", "per_joint": "per_joint",
-                    "samples": "samples", "margin": "margin"}
+                    "margin": "margin"}
 
 
 @dataclass(frozen=True)
@@ -78,7 +78,7 @@ class BsplineNlpOptions:
     samples : u values per segment where the limits are imposed, both ends included; at least 2
     margin : the limits are imposed as (1 - margin) x limit at the samples; 0 <= margin < 1
     init : "uniform" (deterministic, the two phases of docs/methods.md) or "ga" (start from the
-        ``bspline-ga`` solution for the same seed, with the same samples and margin; 7 segments)
+        ``bspline-ga`` solution for the same seed, with the same margin; 7 segments)
     solver : "auto" (the SQP and IPOPT for a phase where it fails, up to :data:`SQP_MAX_SEGMENTS`
         segments; IPOPT beyond), "sqp" or "ipopt"
     ga_population, ga_generations : the GA's budget for ``init="ga"``

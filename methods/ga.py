@@ -149,7 +149,11 @@ def breed(parents: np.ndarray, crossover: float, mutation: float, rng: np.random
     cut = rng.integers(1, max(length, 2), size=len(first))
     take_second = crossed[:, None] & (np.arange(length)[None, :] >= cut[:, None])
     children = np.concatenate([np.where(take_second, second, first), np.where(take_second, first, second)])[:count]
-    return children ^ (rng.random(children.shape) < mutation).astype(np.uint8)
+    # independent flips with probability ``mutation``: a binomial number of them at distinct
+    # uniformly drawn positions (the same distribution, without a random number per bit)
+    flips = rng.choice(children.size, size=rng.binomial(children.size, mutation), replace=False)
+    children.reshape(-1)[flips] ^= 1
+    return children
 
 
 def run(objective: Callable[[np.ndarray], tuple[np.ndarray, np.ndarray]], low, high,
