@@ -46,6 +46,9 @@ INTERIOR = CONTROL_POINTS - 6
 SHAPE_SEGMENTS = (1, 2, 4, 5)
 #: u samples per segment of the winner's dense re-measurement (docs/methods.md)
 DENSE_SAMPLES = 256
+#: the dense re-measurement's own accuracy, relative (its parabolic refinement may also overshoot
+#: by rounding-level amounts): a ratio above 1 by less than this is not an excess
+DENSE_TOLERANCE = 1e-6
 
 
 def minimum_durations(problem: Problem) -> np.ndarray:
@@ -503,13 +506,13 @@ class PenaltyFitness:
         """
         before = self.ratios(self.sampled_maxima(T, R, DENSE_SAMPLES))[:, 0]
         factor = 1.0
-        if self.options.time_scaling:
+        if self.options.time_scaling and np.max(before) > 1 + DENSE_TOLERANCE:
             found = self.scale_factors(before[:, None])[0]
-            factor = found if np.isfinite(found) and found > 1.0 else 1.0
+            factor = found if np.isfinite(found) else 1.0
         T = T * factor
         after = before / factor ** np.arange(1, 4)
         names = ("velocity", "acceleration", "jerk")
-        feasible = bool(bspline.is_time_monotone(T)[0] and np.all(after <= 1.0))
+        feasible = bool(bspline.is_time_monotone(T)[0] and np.all(after <= 1 + DENSE_TOLERANCE))
         return T, {"samples": DENSE_SAMPLES, "ratios_before_rescale": dict(zip(names, before.tolist())),
                    "ratios": dict(zip(names, after.tolist())), "time_rescale": float(factor),
                    "feasible": feasible}

@@ -30,7 +30,7 @@ from typing import Literal
 import casadi
 import numpy as np
 
-from methods import bspline
+from methods import bspline, spline_maxima
 from methods.bspline_ga import SEGMENTS as GA_SEGMENTS
 from methods.bspline_ga import BSplineGAPlanner
 from methods.options import build_options
@@ -153,8 +153,9 @@ class BsplineNlpPlanner:
     one-time builds of this shape so far) and ``built_now`` (whether this call built something;
     its ``planning_time_s`` then includes that build); ``initial_duration_s`` and
     ``common_time_duration_s`` (init "uniform"), ``ga_status``, ``ga_duration_s`` and
-    ``ga_planning_time_s`` (init "ga"), and ``duration_s``. A solver failure is a FAILED plan
-    with the solver's status.
+    ``ga_planning_time_s`` (init "ga"), ``exact_check`` (the solution's exact maxima / limits and
+    the factor its time law was slowed by where a limit was exceeded between the samples), and
+    ``duration_s``. A solver failure is a FAILED plan with the solver's status.
     """
 
     name = "bspline-nlp"
@@ -200,7 +201,9 @@ class BsplineNlpPlanner:
         if message:
             return Plan(None, time.perf_counter() - start, PlanStatus.FAILED, stats, message)
         stats.update(solver=solution.solver, status=solution.status)
-        trajectory = bspline.ParametricBSplineTrajectory(*_control_points(problem, shape, solution.x))
+        T, Q = _control_points(problem, shape, solution.x)
+        T, stats["exact_check"] = _onto_exact_limits(problem, T, Q)
+        trajectory = bspline.ParametricBSplineTrajectory(T, Q)
         stats["duration_s"] = trajectory.duration
         return Plan(trajectory, time.perf_counter() - start, PlanStatus.OK, stats)
 
@@ -291,6 +294,22 @@ class _Run:
         """The factor on the increments of ``x`` that puts its sampled kinematic rows on the limits."""
         g = np.asarray(self.solvers.constraints(x, self.parameters)).ravel()
         return self.solvers.formulation.time_scale(g, self.options.margin)
+
+
+def _onto_exact_limits(problem: Problem, T: np.ndarray, Q: np.ndarray) -> tuple[np.ndarray, dict]:
+    """The solution re-measured with its exact maxima (:mod:`methods.spline_maxima`): the limits
+    are imposed only at the samples, so where a maximum between them exceeds a limit, T is
+    slowed down just onto it (velocity, acceleration, jerk scale as 1/c, 1/c^2, 1/c^3).
+
+    Returns
+    -------
+    T : (n,) s ;  check : dict, JSON-ready: ``ratios`` (exact maximum / limit over the joints,
+        before any rescale) and ``time_rescale`` (the factor applied, 1 when none was needed)
+    """
+    maxima = spline_maxima.population_maxima(T[None], Q[None])  # each (1, dof), rad/s^k
+    ratios = [float(np.max(m[0] / limit)) for m, limit in zip(maxima, (problem.velocity, problem.acceleration, problem.jerk))]
+    factor = max(1.0, ratios[0], np.sqrt(ratios[1]), np.cbrt(ratios[2]))
+    return T * factor, {"ratios": dict(zip(("velocity", "acceleration", "jerk"), ratios)), "time_rescale": factor}
 
 
 def _tilt(count: int, tilt: float) -> np.ndarray:

@@ -139,15 +139,18 @@ def test_bad_settings_are_rejected_at_construction(options, name):
         REGISTRY["bspline-ga"](**options)
 
 
-def test_winner_is_rescaled_onto_the_limits_by_the_dense_check(paper_problem):
-    plan = REGISTRY["bspline-random"]().plan(paper_problem, seed=3)  # 16 samples miss its jerk peak by 2e-3
+@pytest.mark.parametrize("name, seed", [("bspline-random", 3), ("bspline-ga", 0)])
+def test_the_dense_re_check_confirms_the_exact_fitness(paper_problem, name, seed):
+    """bspline-random seed 3 once read a jerk ratio of 0.99900 at 16 samples and 1.00090 at 64:
+    with exact maxima the winner sits on the critical values and the dense samples agree."""
+    plan = REGISTRY[name]().plan(paper_problem, seed=seed)
     check = plan.stats["dense_check"]
-    assert check["ratios_before_rescale"]["jerk"] > 1 and check["time_rescale"] > 1
-    assert max(check["ratios"].values()) <= 1
+    margin = bg.BSplineSearchOptions().margin
+    assert check["time_rescale"] == 1.0 and check["ratios"] == check["ratios_before_rescale"]
+    assert 1 - 1e-6 <= max(check["ratios"].values()) <= 1 + bg.DENSE_TOLERANCE
     verdict = judge(paper_problem, plan.trajectory)
     assert verdict.feasible and plan.stats["feasible_by_own_check"]
-    margin = bg.BSplineRandomOptions().margin
-    assert max(verdict.max_ratio.values()) <= 1 - margin + 1e-6
+    assert 1 - margin - 1e-6 <= max(verdict.max_ratio.values()) <= 1 - margin + 1e-9
 
 
 def test_without_time_scaling_the_dense_check_decides_feasibility(paper_problem):
