@@ -159,7 +159,9 @@ def build_parser() -> argparse.ArgumentParser:
     scaling = perf.add_argument_group("speed-up with workers", "--scaling SUITE times whole sweeps of SUITE "
                                       "instead (--methods selects its method configs)")
     scaling.add_argument("--scaling", metavar="SUITE", help="a bundled suite or a .toml file: its wall time "
-                         "with each worker count of --workers, and the speed-up")
+                         "with each worker count of --workers, and the speed-up; 'segments' instead times "
+                         "bspline-nlp (both solvers) and drake-kto against the segment count (--repeats, "
+                         "--warmup apply)")
     scaling.add_argument("--workers", metavar="1,2", type=_counts, default=[1, 2],
                          help="worker counts to time, in order (default 1,2)")
     scaling.add_argument("--seeds", metavar="N", type=_seeds, help="seeds per stochastic method "
@@ -287,6 +289,8 @@ def _scaling(args) -> int:
     from bench.perf.scaling import format_scaling, run_scaling
     from bench.sweep.suite import load_suite
 
+    if args.scaling == "segments":
+        return _segment_scaling(args)
     if args.repeats is not None or args.warmup is not None or args.robot is not None:
         raise InputError("--repeats, --warmup and --robot time single plans; --scaling times whole sweeps once "
                          "per worker count")
@@ -295,6 +299,18 @@ def _scaling(args) -> int:
         suite = suite.select_methods(args.methods)
     result = run_scaling(suite, args.workers, seeds=args.seeds, executor=args.executor, folder=args.keep)
     print(format_scaling(result))
+    _write_json(args.json, result)
+    return OK
+
+
+def _segment_scaling(args) -> int:
+    from bench.perf.segments import format_segment_scaling, run_segment_scaling
+
+    if args.methods is not None or args.robot is not None:
+        raise InputError("--scaling segments times its own configurations on the paper's task: no --methods or --robot")
+    result = run_segment_scaling(repeats=5 if args.repeats is None else args.repeats,
+                                 warmup=1 if args.warmup is None else args.warmup)
+    print(format_segment_scaling(result))
     _write_json(args.json, result)
     return OK
 

@@ -16,7 +16,7 @@ from pathlib import Path
 import numpy as np
 
 import robots
-from bench.report import figures, result_figures, styles
+from bench.report import figures, result_figures, segment_cost, styles
 from bench.report import markdown as md
 from bench.report.aggregate import median_duration_run, method_aggregate, spread
 from bench.report.confidence import median_interval, sign_test, wilson_interval
@@ -497,7 +497,9 @@ class _Report:
                       "*Figure: the NLP's judged duration vs the number of B-spline segments, the certified bound "
                       "dashed (red crosses: judge-infeasible). It tests the paper's claim (its ref. 18) that 7 "
                       "segments suffice.*", ""]
-        return "\n".join(lines).rstrip() if len(lines) > 2 else None
+        if len(lines) <= 2:
+            return None
+        return "\n".join(lines + segment_cost.section(results.folder, self.figures_dir)).rstrip()
 
     # ------------------------------------------------------------------------- planning time
     def planning_time(self) -> str:

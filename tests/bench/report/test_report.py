@@ -156,3 +156,23 @@ def test_segments_section_draws_duration_vs_segments(tmp_path):
 def test_paper_times_are_table_4():
     assert PAPER_TIMES["bspline-ga"] == 3.7341 and PAPER_TIMES["bspline-random"] == 5.3460
     assert json.dumps(PAPER_TIMES)  # plain numbers
+
+
+def test_segments_section_shows_the_segment_scaling_perf_file(tmp_path):
+    """Planning time and iterations against the segment count, from `perf --scaling segments`
+    saved in the folder; a hint how to measure them when the file is absent."""
+    from bench.perf.segments import run_segment_scaling
+    from bench.report.segment_cost import SEGMENT_PERF_FILE
+
+    rows = [_hand("table4", f"nlp-{n}", 0, d, name="bspline-nlp", options={"segments": n})
+            for n, d in [(4, 3.70), (7, 3.5632)]]
+    write_rows(tmp_path, rows)
+    assert f"--json {tmp_path}/{SEGMENT_PERF_FILE}" in render(tmp_path).read_text()
+    result = run_segment_scaling(repeats=1, warmup=0, counts=(4, 5))
+    assert {row["label"] for row in result["rows"]} == {"bspline-nlp sqp", "bspline-nlp ipopt", "drake-kto"}
+    assert all(row["failed"] == 0 and row["iterations"] for row in result["rows"] if row["method"] == "bspline-nlp")
+    (tmp_path / SEGMENT_PERF_FILE).write_text(json.dumps(result))
+    section = render(tmp_path).read_text().split("### Planning time vs segments")[1]
+    assert "| 4 | 7 |" in section and "| 5 | 8 |" in section
+    assert "![planning time vs segments](figures/segments_planning_time.png)" in section
+    assert (tmp_path / "figures" / "segments_planning_time.png").is_file()
