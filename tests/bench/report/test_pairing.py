@@ -47,7 +47,7 @@ def test_the_inner_ga_must_match_the_nlps_ga_budget_and_check(tmp_path):
     configs = {c.label: c for c in load_suite("paper").methods}
     nlp = configs["bspline-nlp-from-ga"]
     rows = _config_rows([nlp])
-    for label, options in (("small", {"population": 10}), ("coarse", {"samples": 8}),
+    for label, options in (("small", {"population": 10}), ("coarse", {"samples": 16}),
                            ("explicit", {"time_range": [0.95, 1.05], "coding": "gray"})):
         rows += _config_rows([type(nlp)(label=label, name="bspline-ga", options=options, stochastic=True)])
     write_rows(tmp_path, rows)
