@@ -70,9 +70,9 @@ METHOD_DESCRIPTIONS = {
         "The paper's own published solution (Table 3: path points and times, given to 2 decimals) "
         "rebuilt with the eq. 9 interpolation and rescored by the judge."),
     "bspline-nlp": (
-        "CasADi + IPOPT over the same B-spline parameters as bspline-ga: a local optimum of the "
-        "GA's own parametrization, the yardstick for how well the GA searches; with more segments "
-        "it approaches the certified bound."),
+        "CasADi (SQP with qpOASES, or IPOPT) over the same B-spline parameters as bspline-ga: a local "
+        "optimum of the GA's own parametrization, the yardstick for how well the GA searches; with more "
+        "segments it approaches the certified bound."),
     "toppra": (
         "TOPP-RA: the velocity/acceleration-only time optimum on a fixed path (the straight joint "
         "line by default). It ignores the jerk limit, so the judge rejects it; it is a bound of a "
