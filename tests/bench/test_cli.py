@@ -102,6 +102,7 @@ def _bad_cases(tmp_path: Path):
          "--json /proc/x/y.json: the folder /proc/x does not exist"),
         (["perf", "--scaling", suite, "--json", tmp_path / "nowhere" / "f.json"], "nowhere does not exist"),
         (["perf", "--methods", "ruckig", "--json", tmp_path], "is a folder, expected a file name"),
+        (["perf", "--scaling", "segments", "--methods", "ruckig"], "--scaling segments times its own configurations"),
     ]
 
 
