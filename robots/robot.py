@@ -9,7 +9,9 @@ import numpy as np
 from robots import ik, numeric_ik
 from robots.chain import SerialChain
 from robots.dh import DHTable
+from robots.dynamics import InverseDynamics
 from robots.ik import IKResult
+from robots.inertial import Inertial
 from robots.limits import Limits
 from robots.plant import build_plant
 from robots.urdf import build_urdf
@@ -139,15 +141,37 @@ class Robot:
             return build_urdf(self.name, self.chain, self.limits)
         return model_urdf(self.source_urdf, self.chain, self.limits)
 
-    def plant(self):
+    def plant(self, payload: Inertial | None = None):
         """A new finalized Drake ``MultibodyPlant`` of :meth:`urdf`, base welded to the world.
 
         Every call builds a fresh plant (a few ms, plus some 0.3 s for the first import of
         pydrake), so the caller owns it and may, for instance, hand it to a ``DiagramBuilder``.
         Its positions are the chain's joints in order (rad), one actuator per joint where the
         torque limits are known.
+
+        Parameters
+        ----------
+        payload : Inertial in the flange frame, or None: a body welded to the flange (see
+            :func:`robots.plant.build_plant`)
         """
-        return build_plant(self.urdf(), self.chain.base_link)
+        return build_plant(self.urdf(), self.chain.base_link, payload, self.chain.flange_link)
+
+    def tau(self, q, qd, qdd, payload: Inertial | None = None) -> np.ndarray:
+        """Inverse dynamics ``M(q) qdd + C(q, qd) qd + g(q)`` (recursive Newton-Euler, NumPy).
+
+        Gravity 9.81 m/s^2 along the base's -z; no rotor inertia or friction.
+
+        Parameters
+        ----------
+        q, qd, qdd : (N, dof) or (dof,) rad, rad/s, rad/s^2
+        payload : Inertial in the flange frame (e.g. from :func:`robots.dynamics.payload_inertial`),
+            welded to the flange; None for none
+
+        Returns
+        -------
+        (N, dof) N m (one row for a single state)
+        """
+        return InverseDynamics(self.chain, payload)(q, qd, qdd)
 
     @property
     def flange_frame_name(self) -> str:
