@@ -6,7 +6,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from robots import Robot
+from robots import Inertial, Robot
+from robots.dynamics import InverseDynamics, payload_inertial
+
+#: the keys of a payload given as a mapping, and their defaults (a point mass at the flange)
+PAYLOAD_KEYS = {"mass": None, "com": (0.0, 0.0, 0.0), "inertia": (0.0,) * 6}
 
 
 def _vector(name: str, value, dof: int) -> np.ndarray:
@@ -32,12 +36,22 @@ class Problem:
     robot : Robot
     q_start, q_goal : (dof,) rad, inside the robot's joint range
     velocity, acceleration, jerk : (dof,) rad/s, rad/s^2, rad/s^3, positive; default the robot's
+    torque : (dof,) N m, positive, or None (the default): no torque limit, a kinematic problem
+    payload : None, a mapping ``{"mass": kg, "com": (3,) m, "inertia": (Ixx, Iyy, Izz, Ixy, Ixz,
+        Iyz) kg m^2}`` (centre of mass in the flange frame, inertia about it in flange axes; com
+        and inertia default to zero: a point mass at the flange), or an :class:`robots.Inertial`
+        in the flange frame. It is welded to the flange and counts wherever torques do.
+
+    Attributes
+    ----------
+    torque : (dof,) N m or None
+    payload : robots.Inertial in the flange frame, or None
 
     Raises
     ------
     ValueError
-        naming the field, for a wrong length, a non-finite entry, a limit <= 0, or a start or
-        goal outside the joint range.
+        naming the field, for a wrong length, a non-finite entry, a limit <= 0, a start or
+        goal outside the joint range, or a payload no rigid body has.
     """
 
     robot: Robot
@@ -46,8 +60,11 @@ class Problem:
     velocity: np.ndarray
     acceleration: np.ndarray
     jerk: np.ndarray
+    torque: np.ndarray | None
+    payload: Inertial | None
 
-    def __init__(self, robot: Robot, q_start, q_goal, velocity=None, acceleration=None, jerk=None):
+    def __init__(self, robot: Robot, q_start, q_goal, velocity=None, acceleration=None, jerk=None,
+                 torque=None, payload=None):
         dof = robot.dof
         limits = robot.limits
         fields = {
@@ -59,6 +76,10 @@ class Problem:
             if np.any(value <= 0):
                 raise ValueError(f"{name}: every limit must be positive, got {value.tolist()}")
             fields[name] = value
+        fields["torque"] = None if torque is None else _vector("torque", torque, dof)
+        if fields["torque"] is not None and np.any(fields["torque"] <= 0):
+            raise ValueError(f"torque: every limit must be positive, got {fields['torque'].tolist()}")
+        fields["payload"] = _payload(payload)
         for name in ("q_start", "q_goal"):
             q = fields[name]
             outside = np.flatnonzero((q < limits.position_lower) | (q > limits.position_upper))
@@ -81,7 +102,26 @@ class Problem:
         """``q_goal - q_start``, (dof,) rad."""
         return self.q_goal - self.q_start
 
+    def inverse_dynamics(self) -> InverseDynamics:
+        """The robot's inverse dynamics with this problem's payload (``(q, qd, qdd) -> tau``)."""
+        return InverseDynamics(self.robot.chain, self.payload)
+
     @property
     def is_stationary(self) -> bool:
         """True when the goal is the start: the time-optimal motion is no motion at all."""
         return bool(np.array_equal(self.q_start, self.q_goal))
+
+
+def _payload(payload) -> Inertial | None:
+    """``payload`` (None, a mapping of :data:`PAYLOAD_KEYS` or an Inertial) as an Inertial or None."""
+    if payload is None or isinstance(payload, Inertial):
+        return payload
+    if not hasattr(payload, "keys"):
+        raise ValueError(f"payload: expected {{mass = kg, com = [x, y, z], inertia = [Ixx, Iyy, Izz, Ixy, Ixz, Iyz]}}, "
+                         f"got {payload!r}")
+    unknown = sorted(set(payload) - set(PAYLOAD_KEYS))
+    if unknown:
+        raise ValueError(f"payload: unknown key {unknown[0]!r}; a payload has: {', '.join(PAYLOAD_KEYS)}")
+    if "mass" not in payload:
+        raise ValueError("payload: missing mass (kg)")
+    return payload_inertial(**{key: payload.get(key, default) for key, default in PAYLOAD_KEYS.items()})

@@ -11,7 +11,7 @@ from bench.sweep.folder import TRAJECTORY_DIR
 from bench.sweep.results_file import STATUSES
 from bench.sweep.suite import MethodConfig, Suite, TaskSpec
 
-#: the ratios of a row's ``max_ratio``
+#: the ratios of a row's ``max_ratio`` (and ``torque`` where the task has torque limits)
 RATIOS = ("velocity", "acceleration", "jerk")
 #: fields of a row that depend on the clock, the machine or the worker process's history (a
 #: method's stats hold timings, and e.g. whether a solver was built in this call or cached),
@@ -90,7 +90,7 @@ class RunJob:
             "lower_bound_s": self.lower_bound_s,
             "gap": gap,
             "planning_time_s": planning_time_s,
-            "max_ratio": verdict.get("max_ratio") or dict.fromkeys(RATIOS),
+            "max_ratio": verdict.get("max_ratio") or dict.fromkeys(RATIOS + (("torque",) if self.task.torque else ())),
             "boundary_error": verdict.get("boundary_error"),
             "trajectory": self.trajectory_path if trajectory else None,
             "config": self.method.config,

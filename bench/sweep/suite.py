@@ -4,7 +4,8 @@ A suite is a TOML file (read with the standard library): top-level ``name``, ``r
 robot's name or the path of a robot file, relative to the suite file), optional ``seeds`` and
 ``description``; one or more ``[[tasks]]`` (``name``, ``q_start`` and ``q_goal`` in rad, or
 ``start_pose`` / ``goal_pose`` flange poses solved by inverse kinematics, optional
-``velocity`` / ``acceleration`` / ``jerk`` limits and a ``robot`` of their own); optional
+``velocity`` / ``acceleration`` / ``jerk`` limits, ``torque`` limits and a ``payload``, and a
+``robot`` of their own); optional
 ``[[methods]]`` (``name``, ``label`` and the method's options; default every registered method).
 The format in full, with an example: ``docs/harness.md#suite-files``.
 
@@ -47,13 +48,19 @@ MAX_RUNS = 1_000_000
 _TOP_KEYS = ("name", "robot", "seeds", "description", "tasks", "methods")
 _LIMITS = ("velocity", "acceleration", "jerk")
 _TASK_KEYS = ("name", "q_start", "q_goal", *_LIMITS)
+#: optional dynamics keys of a task: torque limits (N m) and a payload welded to the flange
+_DYNAMICS = ("torque", "payload")
 #: optional keys of a task besides its fields and poses
 _TASK_ROBOT = "robot"
 #: an end given as a flange pose instead of joint angles: (its key, the joint-angle key it
 #: replaces, the other end, whose nearest inverse-kinematics solution is taken)
 _POSES = (("start_pose", "q_start", "q_goal"), ("goal_pose", "q_goal", "q_start"))
 _UNITS = {"q_start": "rad", "q_goal": "rad", "velocity": "rad/s", "acceleration": "rad/s^2",
-          "jerk": "rad/s^3"}
+          "jerk": "rad/s^3", "torque": "N m"}
+#: a payload's keys: (how many numbers, unit); mass is required, com and inertia default to zero
+_PAYLOAD = {"mass": (1, "kg"), "com": (3, "m, flange frame"),
+            "inertia": (6, "Ixx, Iyy, Izz, Ixy, Ixz, Iyz about the centre of mass, kg m^2")}
+_PAYLOAD_TEXT = "{ mass = kg, com = [x, y, z], inertia = [Ixx, Iyy, Izz, Ixy, Ixz, Iyz] }"
 _POSE_TEXT = "{ xyz = [x, y, z], rpy = [roll, pitch, yaw] } (m, rad)"
 #: an integer beyond this cannot become a float
 _LARGEST_FLOAT = int(sys.float_info.max)
@@ -69,6 +76,8 @@ class TaskSpec:
     q_start, q_goal : (dof,) tuples, rad
     velocity, acceleration, jerk : (dof,) tuples, rad/s, rad/s^2, rad/s^3
     robot : the robot's name, or the absolute path of its robot file (``robots.load(robot)``)
+    torque : (dof,) tuple, N m, or None: no torque limit (a kinematic task)
+    payload : {"mass": kg, "com": [3] m, "inertia": [6] kg m^2} (flange frame), or None
     """
 
     name: str
@@ -78,14 +87,24 @@ class TaskSpec:
     acceleration: tuple
     jerk: tuple
     robot: str
+    torque: tuple | None = None
+    payload: dict | None = None
 
     def problem(self, robot) -> Problem:
         """The :class:`methods.Problem` of this task on ``robot``."""
-        return Problem(robot, self.q_start, self.q_goal, self.velocity, self.acceleration, self.jerk)
+        return Problem(robot, self.q_start, self.q_goal, self.velocity, self.acceleration, self.jerk,
+                       torque=self.torque, payload=self.payload)
 
     def to_dict(self) -> dict:
-        """{name, robot, q_start, q_goal, velocity, acceleration, jerk} with lists of floats."""
-        return {"name": self.name, "robot": self.robot, **{key: list(getattr(self, key)) for key in _TASK_KEYS[1:]}}
+        """{name, robot, q_start, q_goal, velocity, acceleration, jerk} with lists of floats, and
+        ``torque`` and ``payload`` where the task has them (a kinematic task's dict is as it was
+        before torque limits existed)."""
+        task = {"name": self.name, "robot": self.robot, **{key: list(getattr(self, key)) for key in _TASK_KEYS[1:]}}
+        if self.torque is not None:
+            task["torque"] = list(self.torque)
+        if self.payload is not None:
+            task["payload"] = {key: value if key == "mass" else list(value) for key, value in self.payload.items()}
+        return task
 
 
 @dataclass(frozen=True)
@@ -329,7 +348,7 @@ def _tasks(entries, default_robot: str, robot_loader: _RobotLoader, fail) -> tup
         fail("no [[tasks]]: a suite needs at least one task")
     if isinstance(entries, list) and len(entries) > MAX_TASKS:
         fail(f"{len(entries):,} tasks: a suite holds at most {MAX_TASKS:,}", key="tasks")
-    known = (*_TASK_KEYS, _TASK_ROBOT, *(pose_key for pose_key, _, _ in _POSES))
+    known = (*_TASK_KEYS, *_DYNAMICS, _TASK_ROBOT, *(pose_key for pose_key, _, _ in _POSES))
     tasks, seen = [], {}
     for index, entry, task_fail in _tables(entries, "tasks", fail):
         for key in entry:
@@ -346,22 +365,51 @@ def _tasks(entries, default_robot: str, robot_loader: _RobotLoader, fail) -> tup
         reference = robot_loader.load(reference, lambda message: task_fail(f"task {name!r}: {message}", _TASK_ROBOT))
         robot = robot_loader.models[reference]
         given = {key: _numbers(entry[key], robot.dof, f"task {name!r}: {key}", _UNITS[key], task_fail, key)
-                 for key in _TASK_KEYS[1:] if key in entry}
+                 for key in (*_TASK_KEYS[1:], "torque") if key in entry}
+        if "payload" in entry:
+            given["payload"] = _payload(entry["payload"], f"task {name!r}: payload", task_fail)
         _solve_poses(robot, entry, given, name, task_fail)
         problem = _problem(robot, given, given["q_start"], given["q_goal"], name, task_fail)
         tasks.append(TaskSpec(name, *(tuple(float(x) for x in getattr(problem, key)) for key in _TASK_KEYS[1:]),
-                              reference))
+                              reference, torque=None if problem.torque is None else tuple(map(float, problem.torque)),
+                              payload=given.get("payload")))
     return tuple(tasks)
 
 
 def _problem(robot, given: dict, q_start, q_goal, name: str, fail) -> Problem:
-    """The task's Problem with ``given``'s limits; its ValueError becomes ``fail(...)`` pointing
-    at the field it names."""
+    """The task's Problem with ``given``'s limits and payload; its ValueError becomes
+    ``fail(...)`` pointing at the field it names."""
     try:
-        return Problem(robot, q_start, q_goal, *(given.get(limit) for limit in _LIMITS))
+        return Problem(robot, q_start, q_goal, *(given.get(limit) for limit in _LIMITS),
+                       torque=given.get("torque"), payload=given.get("payload"))
     except ValueError as error:
         field_name = str(error).split(":", 1)[0]
-        fail(f"task {name!r}: {error}", field_name if field_name in _TASK_KEYS else None)
+        fail(f"task {name!r}: {error}", field_name if field_name in (*_TASK_KEYS, *_DYNAMICS) else None)
+
+
+def _payload(value, what: str, fail) -> dict:
+    """A payload table checked for its keys and numbers, com and inertia filled with zeros where
+    not given; whether it is a rigid body's is :class:`methods.Problem`'s check."""
+    if not isinstance(value, dict):
+        fail(f"{what}: expected {_PAYLOAD_TEXT}, got {value!r}", "payload")
+    for key in value:
+        if key not in _PAYLOAD:
+            fail(f"{what}: unknown key {key!r}; a payload has: {', '.join(_PAYLOAD)}", "payload")
+    if "mass" not in value:
+        fail(f"{what}: missing mass (kg); expected {_PAYLOAD_TEXT}", "payload")
+    payload = {}
+    for key, (count, unit) in _PAYLOAD.items():
+        if key == "mass":
+            mass = value["mass"]
+            if isinstance(mass, bool) or not isinstance(mass, (int, float)) or (
+                    isinstance(mass, int) and abs(mass) > _LARGEST_FLOAT):
+                fail(f"{what}: mass: expected a number (kg), got {_short(mass)}", "payload")
+            payload["mass"] = float(mass)
+        else:
+            numbers = _numbers(value.get(key, [0.0] * count), count, f"{what}: {key}", unit, fail, "payload",
+                               "x, y, z" if count == 3 else "Ixx, Iyy, Izz, Ixy, Ixz, Iyz")
+            payload[key] = [float(x) for x in numbers]
+    return payload
 
 
 def _solve_poses(robot, entry: dict, given: dict, name: str, fail) -> None:

@@ -50,6 +50,12 @@ def _with(field, value, index=None):
     ("jerk", _with("jerk", [1.0] * 3), "length 6"),
     ("q_start", _with("q_start", 3.1, index=1), "joint 2 = 3.1 rad is outside the joint range"),
     ("q_goal", _with("q_goal", -3.1, index=5), "joint 6 = -3.1 rad is outside the joint range"),
+    ("torque", _with("torque", 0.0, index=3), "positive"),
+    ("torque", _with("torque", [1.0] * 7), "length 6"),
+    ("payload", _with("payload", {"mass": 5.0, "com": [0.0, 0.0]}), "com"),
+    ("payload", _with("payload", {"com": [0.0, 0.0, 0.1]}), "missing mass"),
+    ("payload", _with("payload", {"mass": 5.0, "spin": 1.0}), "unknown key 'spin'"),
+    ("payload", _with("payload", 5.0), "expected {mass"),
 ])
 def test_bad_input_names_the_field(robot, field, arguments, words):
     with pytest.raises(ValueError, match=f"^{field}: ") as error:
@@ -61,3 +67,14 @@ def test_the_ends_of_the_joint_range_are_allowed(robot):
     upper = robot.limits.position_upper
     problem = Problem(robot, upper, robot.limits.position_lower)
     np.testing.assert_array_equal(problem.q_start, upper)
+
+
+def test_torque_limits_and_payload_are_optional(robot, paper_problem):
+    assert paper_problem.torque is None and paper_problem.payload is None
+    problem = Problem(robot, GOOD["q_start"], GOOD["q_goal"], torque=robot.limits.torque,
+                      payload={"mass": 5.0, "com": [0.0, 0.0, 0.1]})
+    np.testing.assert_array_equal(problem.torque, [133.0, 133.0, 133.0, 13.5, 13.5, 13.5])
+    assert problem.payload.mass == 5.0 and not problem.payload.inertia.any()
+    q = np.array([GOOD["q_goal"]])
+    np.testing.assert_allclose(problem.inverse_dynamics()(q, None, None),
+                               robot.tau(q, 0 * q, 0 * q, problem.payload), atol=1e-12)

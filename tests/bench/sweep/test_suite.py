@@ -143,6 +143,21 @@ _ERRORS = [
      "goal_pose = { xyz = [0.3, 0.0], rpy = [0, 0, 0] }", 7, "goal_pose: xyz: expected 3 numbers (x, y, z), got 2"),
     ("a pose with NaN", "q_goal = [0.0, 1.5708, 0.0, -1.5708, 0.0, 0.0]",
      "goal_pose = { xyz = [0.3, 0.0, 0.5], rpy = [0, nan, 0] }", 7, "goal_pose: rpy: every entry must be finite"),
+    ("torque of the wrong length", None, "torque = [133, 133, 133, 13.5, 13.5]\n", 8,
+     "task 'table4': torque: expected 6 numbers (one per joint), got 5"),
+    ("a negative torque", None, "torque = [133, 133, 133, 13.5, 13.5, -1]\n", 8,
+     "task 'table4': torque: every limit must be positive"),
+    ("a NaN torque", None, "torque = [133, 133, nan, 13.5, 13.5, 13.5]\n", 8, "torque: every entry must be finite"),
+    ("a payload that is no table", None, "payload = 5.0\n", 8,
+     "task 'table4': payload: expected { mass = kg, com = [x, y, z], inertia = [Ixx, Iyy, Izz, Ixy, Ixz, Iyz] }"),
+    ("a payload without mass", None, "payload = { com = [0, 0, 0.1] }\n", 8, "payload: missing mass (kg)"),
+    ("a payload with an unknown key", None, "payload = { mass = 5.0, weight = 5.0 }\n", 8,
+     "payload: unknown key 'weight'; a payload has: mass, com, inertia"),
+    ("a negative payload mass", None, "payload = { mass = -5.0 }\n", 8, "payload: mass must be a finite number >= 0"),
+    ("a payload com of the wrong length", None, "payload = { mass = 5.0, com = [0, 0.1] }\n", 8,
+     "payload: com: expected 3 numbers (x, y, z), got 2"),
+    ("a payload inertia no body has", None, "payload = { mass = 5.0, inertia = [1, 0.1, 0.1, 0, 0, 0] }\n", 8,
+     "payload: inertia [1.0, 0.1, 0.1, 0.0, 0.0, 0.0] is not that of a rigid body"),
     ("a pose whose reference is invalid",
      "q_start = [0.5236, 0.0, 2.0944, 1.0472, 1.5708, 1.0472]\nq_goal = [0.0, 1.5708, 0.0, -1.5708, 0.0, 0.0]",
      "q_start = [9, 0, 0, 0, 0, 0]\ngoal_pose = { xyz = [0.3, 0.0, 0.5], rpy = [0, 0, 0] }", 6,
@@ -163,6 +178,23 @@ def test_validation_errors_name_the_file_and_line(what, old, new, line, fragment
     assert message.startswith(f"s.toml:{line}: "), message
     assert fragment in message, message
     assert "\n" not in message
+
+
+def test_torque_and_payload_are_task_keys():
+    text = PAPER_SUITE + ("torque = [133.0, 133.0, 133.0, 13.5, 13.5, 13.5]\n"
+                          "payload = { mass = 5.0, com = [0.0, 0.0, 0.1], inertia = [0.01, 0.01, 0.01, 0, 0, 0] }\n"
+                          '\n[[tasks]]\nname = "point-mass"\nq_start = [0, 0, 0, 0, 0, 0]\nq_goal = [1, 1, 1, 1, 1, 1]\n'
+                          "torque = [100, 100, 100, 10, 10, 10]\npayload = { mass = 2 }\n"
+                          '\n[[tasks]]\nname = "kinematic"\nq_start = [0, 0, 0, 0, 0, 0]\nq_goal = [1, 1, 1, 1, 1, 1]\n')
+    table4, point_mass, kinematic = parse_suite(text, "s.toml", TOY_REGISTRY).tasks
+    assert table4.torque == (133.0, 133.0, 133.0, 13.5, 13.5, 13.5)
+    assert table4.to_dict()["payload"] == {"mass": 5.0, "com": [0.0, 0.0, 0.1], "inertia": [0.01, 0.01, 0.01, 0.0, 0.0, 0.0]}
+    problem = point_mass.problem(robots.load("aubo_i5"))
+    assert problem.payload.mass == 2.0 and not problem.payload.com.any() and not problem.payload.inertia.any()
+    # a kinematic task is as it was before torque existed: no torque, no payload, no new keys
+    assert kinematic.torque is None and kinematic.payload is None
+    assert set(kinematic.to_dict()) == {"name", "robot", "q_start", "q_goal", "velocity", "acceleration", "jerk"}
+    assert kinematic.problem(robots.load("aubo_i5")).torque is None
 
 
 def test_load_suite_errors():
