@@ -9,11 +9,19 @@ import numpy as np
 from bench.judge.kinematic import BOUNDARY_NAMES, RATIO_NAMES, check_boundary, check_samples
 from bench.judge.sampling import (CHUNK_SAMPLES, Unusable, evaluate_checked, read_breakpoints, read_duration,
                                   resolution, sample_times)
+from bench.judge.torque import TorqueCheck
 from methods.problem import Problem
 from methods.trajectory import Trajectory
 
 #: every constraint name that can appear in ``Verdict.violated``, in report order
-CONSTRAINTS = ("evaluation", "boundary", "position", "velocity", "acceleration", "jerk", "consistency")
+CONSTRAINTS = ("evaluation", "boundary", "position", "velocity", "acceleration", "jerk", "torque", "consistency")
+
+
+def task_checks(problem: Problem) -> list:
+    """The checks on the judge's samples that ``problem`` asks for beyond the kinematic ones:
+    each a callable ``(t, x) -> (ratios, findings)`` with the ``names`` of its ratios (torque
+    where the problem has torque limits)."""
+    return [TorqueCheck(problem)] if problem.torque is not None else []
 
 
 @dataclass(frozen=True)
@@ -26,8 +34,9 @@ class Verdict:
     duration_s : float, the trajectory's duration, s (None if it is not a finite number)
     max_ratio : dict with keys velocity, acceleration, jerk: max over joints and time of
         ``|x| / limit`` in the judge's view (the larger of the method's analytic derivative and
-        the finite difference of the next-lower one); None where the trajectory could not be
-        evaluated
+        the finite difference of the next-lower one), and torque (``|tau| / limit``, the judge's
+        inverse dynamics) where the problem has torque limits; None where the trajectory could
+        not be evaluated
     boundary_error : dict with keys ``position`` (rad: max over joints and both ends of
         ``|q(0) - q_start|`` and ``|q(T) - q_goal|``), ``velocity`` and ``acceleration``
         (dimensionless: max over joints and both ends of ``|qd| / velocity limit`` and
@@ -68,6 +77,8 @@ def judge(problem: Problem, trajectory: Trajectory) -> Verdict:
     Verdict; never raises for a bad trajectory (the verdict is infeasible with the reason).
     """
     duration = None
+    checks = task_checks(problem)
+    ratio_names = RATIO_NAMES + tuple(name for check in checks for name in check.names)
     try:
         duration = read_duration(trajectory)
         times = sample_times(duration, read_breakpoints(trajectory))
@@ -75,28 +86,30 @@ def judge(problem: Problem, trajectory: Trajectory) -> Verdict:
         ends = evaluate_checked(trajectory, np.array([0.0, duration]), problem.dof)
         # a jump from rest is seen over the width the judge straddles a breakpoint with
         boundary_error, findings = check_boundary(problem, ends, 2 * offset)
-        worst = {name: np.zeros(problem.dof) for name in RATIO_NAMES}
+        worst = {name: np.zeros(problem.dof) for name in ratio_names}
 
         def evaluate(t: np.ndarray) -> np.ndarray:
             return evaluate_checked(trajectory, t, problem.dof)
 
         for start in range(0, max(len(times) - 1, 1), CHUNK_SAMPLES):
             t = times[start:start + CHUNK_SAMPLES + 1]
-            ratios, chunk_findings = check_samples(problem, t, evaluate(t), evaluate, offset)
-            for name in RATIO_NAMES:
-                worst[name] = np.maximum(worst[name], ratios[name])
-            for key, (severity, text) in chunk_findings.items():
-                if key not in findings or severity > findings[key][0]:
-                    findings[key] = (severity, text)
+            x = evaluate(t)
+            for ratios, chunk_findings in ([check_samples(problem, t, x, evaluate, offset)]
+                                           + [check(t, x) for check in checks]):
+                for name, ratio in ratios.items():
+                    worst[name] = np.maximum(worst[name], ratio)
+                for key, (severity, text) in chunk_findings.items():
+                    if key not in findings or severity > findings[key][0]:
+                        findings[key] = (severity, text)
     except Unusable as error:
-        return Verdict(False, duration, dict.fromkeys(RATIO_NAMES), dict.fromkeys(BOUNDARY_NAMES),
+        return Verdict(False, duration, dict.fromkeys(ratio_names), dict.fromkeys(BOUNDARY_NAMES),
                        [f"evaluation: {error}"], ("evaluation",))
     ordered = sorted(findings, key=lambda key: (CONSTRAINTS.index(key[0]), key[1:]))
     violated = tuple(name for name in CONSTRAINTS if any(key[0] == name for key in findings))
     return Verdict(
         feasible=not findings,
         duration_s=duration,
-        max_ratio={name: float(np.max(worst[name])) for name in RATIO_NAMES},
+        max_ratio={name: float(np.max(worst[name])) for name in ratio_names},
         boundary_error=boundary_error,
         reasons=[findings[key][1] for key in ordered],
         violated=violated,

@@ -255,7 +255,7 @@ def test_judging_in_chunks_gives_the_same_verdict(monkeypatch, paper_problem, ma
 
 def test_violated_names_come_from_the_documented_set():
     assert set(CONSTRAINTS) == {"velocity", "acceleration", "jerk", "boundary", "consistency", "position",
-                                "evaluation"}
+                                "evaluation", "torque"}
 
 
 def test_sample_times_are_dense_and_straddle_every_breakpoint():
