@@ -8,7 +8,11 @@ variable. The program minimises ``T`` subject to
   (hence zero joint velocity and acceleration: rest to rest);
 - joint position, velocity, acceleration and jerk bounds (Drake's ``Add*Bounds``): these bound
   the control points of the derivative splines, which by the convex-hull property bounds the
-  derivatives at every time, not only at samples.
+  derivatives at every time, not only at samples;
+- where the problem has torque limits, Drake's ``AddEffortBoundsAtNormalizedTimes`` on the
+  robot's plant with the payload welded to the flange, at ``effort_samples`` uniform normalised
+  times (the convex-hull argument does not hold for torques: between those times the judge may
+  find them exceeded).
 
 The path is searched freely (every control point of every joint), not only along the straight
 joint line. The initial guess is the straight line with clamped ends, its duration the shortest
@@ -52,11 +56,14 @@ class DrakeKtoOptions:
     order : B-spline order (4 = cubic, piecewise-constant jerk); at least 4
     control_points : number of B-spline control points; at least ``order``
     solver : "snopt" or "ipopt"; None (the default) is SNOPT where Drake's build has it, else IPOPT
+    effort_samples : normalised times, uniform in [0, 1] with both ends, at which torque limits
+        are imposed (problems with torque limits only); at least 2
     """
 
     order: int = 4
     control_points: int = 10
     solver: Literal["snopt", "ipopt"] | None = None
+    effort_samples: int = 50
 
 
 class DrakeKtoPlanner:
@@ -73,6 +80,8 @@ class DrakeKtoPlanner:
         if self.options.control_points < self.options.order:
             raise ValueError(f"option 'control_points': at least the order ({self.options.order}), "
                              f"got {self.options.control_points}")
+        if self.options.effort_samples < 2:
+            raise ValueError(f"option 'effort_samples': at least 2, got {self.options.effort_samples}")
         from pydrake.solvers import IpoptSolver, SnoptSolver
 
         name = self.options.solver or ("snopt" if SnoptSolver().available() else "ipopt")
@@ -84,6 +93,9 @@ class DrakeKtoPlanner:
         start = time.perf_counter()
         if problem.is_stationary:  # SNOPT fails on a zero-length move; no motion is optimal
             return stationary_plan(problem, start)
+        if problem.torque is not None and problem.robot.limits.torque is None:
+            return Plan(None, time.perf_counter() - start, PlanStatus.FAILED, {},
+                        "the robot's URDF gives no effort limits, so its Drake plant has no actuators to bound")
         guess = straight_line_guess(problem, self.options.order, self.options.control_points)
         optimization = self._program(problem, guess)
         result = self._solver.Solve(optimization.prog())
@@ -91,7 +103,8 @@ class DrakeKtoPlanner:
                  "solution_result": result.get_solution_result().name,
                  "solver_status": _solver_status(result.get_solver_details()),
                  "initial_duration_s": guess.end_time(),
-                 "order": self.options.order, "control_points": self.options.control_points}
+                 "order": self.options.order, "control_points": self.options.control_points,
+                 "effort_samples": self.options.effort_samples if problem.torque is not None else 0}
         if not result.is_success():
             return Plan(None, time.perf_counter() - start, PlanStatus.FAILED, stats,
                         f"{stats['solver']} failed: {stats['solution_result']} (status {stats['solver_status']})")
@@ -111,6 +124,10 @@ class DrakeKtoPlanner:
         optimization.AddVelocityBounds(-problem.velocity, problem.velocity)
         optimization.AddAccelerationBounds(-problem.acceleration, problem.acceleration)
         optimization.AddJerkBounds(-problem.jerk, problem.jerk)
+        if problem.torque is not None:
+            plant = problem.robot.plant(problem.payload)
+            optimization.AddEffortBoundsAtNormalizedTimes(
+                plant, np.linspace(0.0, 1.0, self.options.effort_samples), -problem.torque, problem.torque)
         for s, q in ((0.0, problem.q_start), (1.0, problem.q_goal)):
             optimization.AddPathPositionConstraint(q, q, s)
             optimization.AddPathVelocityConstraint(rest, rest, s)

@@ -1,4 +1,10 @@
-"""Ruckig's time-optimal, jerk-limited rest-to-rest motion (time- or phase-synchronised)."""
+"""Ruckig's time-optimal, jerk-limited rest-to-rest motion (time- or phase-synchronised).
+
+Ruckig knows no torque limits. With ``torque = "scale"`` and a problem that has them, the
+jerk-limited optimum is slowed uniformly by the smallest factor that fits the torques
+(:mod:`methods.torque_scaling`, on :data:`TORQUE_STEP_S` samples and the phase boundaries): what a
+practitioner does today. With ``"ignore"`` (the default) the judge reports the violations.
+"""
 
 from __future__ import annotations
 
@@ -13,9 +19,15 @@ import ruckig
 from methods.options import build_options
 from methods.plan import Plan, PlanStatus
 from methods.problem import Problem
-from methods.trajectory import PiecewisePolynomial
+from methods.torque_scaling import gravity_violation, torque_time_scale
+from methods.trajectory import PiecewisePolynomial, TimeScaled
 
 _SYNCHRONIZATION = {"time": ruckig.Synchronization.Time, "phase": ruckig.Synchronization.Phase}
+
+#: step of the samples the torque scale is computed on, s (plus every phase boundary)
+TORQUE_STEP_S = 2e-4
+#: the torque scale is raised by this relative amount against rounding
+_TORQUE_SLACK = 1e-9
 
 
 @dataclass(frozen=True)
@@ -26,9 +38,12 @@ class RuckigOptions:
     ----------
     synchronization : "time" (every joint ends together; the default) or "phase" (every joint
         also shares its phase timing, which keeps the motion on the straight joint line)
+    torque : "ignore" (the default: the motion ignores torque limits) or "scale" (slowed
+        uniformly until it meets the problem's torque limits, if it has any)
     """
 
     synchronization: Literal["time", "phase"] = "time"
+    torque: Literal["ignore", "scale"] = "ignore"
 
 
 class RuckigPlanner:
@@ -60,7 +75,28 @@ class RuckigPlanner:
         trajectory = RuckigTrajectory(result_trajectory)
         stats = {"calculation_time_s": calculation_s,
                  "independent_min_durations_s": list(result_trajectory.independent_min_durations)}
+        if self.options.torque == "scale" and problem.torque is not None and trajectory.duration > 0:
+            factor, message = torque_scale(problem, trajectory)
+            stats["torque_scale"] = factor
+            if message:
+                return Plan(None, time.perf_counter() - start, PlanStatus.FAILED, stats, message)
+            if factor > 1.0:
+                trajectory = TimeScaled(trajectory, factor)
         return Plan(trajectory, time.perf_counter() - start, PlanStatus.OK, stats)
+
+
+def torque_scale(problem: Problem, trajectory) -> tuple[float, str]:
+    """The factor >= 1 that slows ``trajectory`` onto the problem's torque limits, and "" (or
+    None and why there is none: gravity alone over a limit)."""
+    t = np.union1d(np.linspace(0.0, trajectory.duration, int(np.ceil(trajectory.duration / TORQUE_STEP_S)) + 1),
+                   trajectory.polynomial.knots)
+    q, qd, qdd, _ = trajectory.evaluate(t)
+    dynamics = problem.inverse_dynamics()
+    gravity = dynamics(q, None, None)
+    factor = float(torque_time_scale(gravity, dynamics(q, qd, qdd, gravity=False), problem.torque))
+    if not np.isfinite(factor):
+        return None, gravity_violation(gravity, problem.torque, t)
+    return max(1.0, factor * (1.0 + _TORQUE_SLACK)), ""
 
 
 class RuckigTrajectory:

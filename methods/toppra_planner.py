@@ -1,9 +1,11 @@
 """TOPP-RA: the time-optimal velocity- and acceleration-limited timing of one fixed joint path.
 
 TOPP-RA (Pham & Pham 2018, the ``toppra`` package) finds the fastest timing ``s(t)`` of a given
-geometric path ``q(s)`` under joint velocity and acceleration limits. It has no jerk limit, so
-this planner ignores the problem's jerk limit and the judge rejects it for jerk; its result is
-the velocity/acceleration-only reference on that path.
+geometric path ``q(s)`` under joint velocity and acceleration limits, and torque limits where the
+problem has them (toppra's ``JointTorqueConstraint`` on the problem's inverse dynamics,
+:mod:`methods.toppra_torque`). It has no jerk limit, so this planner ignores the problem's jerk
+limit and the judge rejects it for jerk; its result is the velocity/acceleration(/torque)
+reference on that path.
 
 The timing is TOPP-RA's constant-acceleration parametrisation (``ParametrizeConstAccel``),
 evaluated analytically by :class:`TimedPath` (with the jerk, which toppra's class does not
@@ -88,11 +90,15 @@ class ToppraPlanner:
         grid = path_grid(path, self.options.gridpoints)
         constraints = [toppra.constraint.JointVelocityConstraint(problem.velocity),
                        toppra.constraint.JointAccelerationConstraint(problem.acceleration)]
+        if problem.torque is not None:
+            from methods.toppra_torque import BatchedJointTorqueConstraint
+
+            constraints.append(BatchedJointTorqueConstraint(problem.inverse_dynamics(), problem.torque))
         algorithm = toppra.algorithm.TOPPRA(constraints, ToppraPath(path), gridpoints=grid)
         algorithm.compute_parameterization(0.0, 0.0)
         data = algorithm.problem_data
         stats = {"note": NOTE, "path": self._path_name, "gridpoints": len(grid) - 1,
-                 "return_code": data.return_code.name}
+                 "return_code": data.return_code.name, "torque_limits": problem.torque is not None}
         if data.return_code != toppra.algorithm.ParameterizationReturnCode.Ok:
             return Plan(None, time.perf_counter() - start, PlanStatus.FAILED, stats,
                         f"TOPP-RA failed: {data.return_code.value}")

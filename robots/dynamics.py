@@ -12,6 +12,7 @@ origins), so the NumPy pass does only the arithmetic the arm needs. Checked agai
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -168,6 +169,20 @@ class InverseDynamics:
                    for x in (qd, qdd)]
         torques = self.expressions(list(q.T), *columns, np.sin, np.cos, gravity)
         return np.stack([np.broadcast_to(t, len(q)) for t in torques], axis=1)
+
+    def at(self, q, qd, qdd) -> np.ndarray:
+        """Joint torques of one state (Python floats: ~20x faster than a batch of one).
+
+        Parameters
+        ----------
+        q, qd, qdd : (dof,) rad, rad/s, rad/s^2
+
+        Returns
+        -------
+        (dof,) N m
+        """
+        state = [[float(v) for v in x] for x in (q, qd, qdd)]
+        return np.array(self.expressions(*state, math.sin, math.cos), dtype=float)
 
     def expressions(self, q, qd, qdd, sin, cos, gravity: bool = True) -> list:
         """The recursion on any backend: one torque per joint.

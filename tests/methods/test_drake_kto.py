@@ -75,6 +75,7 @@ def test_an_impossible_spline_is_a_failed_plan(paper_problem):
 
 @pytest.mark.parametrize("options, words", [
     ({"order": 3}, "order"),
+    ({"effort_samples": 1}, "effort_samples"),
     ({"control_points": 3}, "control_points"),
     ({"solver": "cplex"}, "solver"),
     ({"points": 10}, "unknown option 'points'"),
@@ -82,3 +83,12 @@ def test_an_impossible_spline_is_a_failed_plan(paper_problem):
 def test_bad_options_are_rejected(options, words):
     with pytest.raises(ValueError, match=words):
         DrakeKtoPlanner(**options)
+
+
+def test_effort_bounds_with_the_payload_give_a_torque_feasible_motion(dynamics_problem):
+    plan = DrakeKtoPlanner(effort_samples=20).plan(dynamics_problem)
+    assert plan.status is PlanStatus.OK, plan.message
+    assert plan.stats["effort_samples"] == 20
+    verdict = judge(dynamics_problem, plan.trajectory)
+    assert verdict.feasible, verdict.reasons
+    assert verdict.duration_s >= lower_bound(dynamics_problem)

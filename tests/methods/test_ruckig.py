@@ -64,6 +64,7 @@ def test_the_same_problem_gives_the_same_trajectory(paper_problem):
 @pytest.mark.parametrize("options, words", [
     ({"synchronization": "none"}, "synchronization"),
     ({"sync": "time"}, "unknown option 'sync'"),
+    ({"torque": "clip"}, "torque"),
 ])
 def test_bad_options_are_rejected(options, words):
     with pytest.raises(ValueError, match=words):
@@ -80,3 +81,29 @@ def test_stats_carry_ruckig_timing_and_the_trajectory_pickles_as_a_polynomial(pa
     t = sample_times(plan.trajectory.duration, plan.trajectory.breakpoints)
     for a, b in zip(plan.trajectory.evaluate(t), copy.evaluate(t)):
         np.testing.assert_array_equal(a, b)
+
+
+def test_torque_scale_slows_the_optimum_onto_the_torque_limits(dynamics_problem):
+    plain = RuckigPlanner().plan(dynamics_problem)
+    scaled = RuckigPlanner(torque="scale").plan(dynamics_problem)
+    assert not judge(dynamics_problem, plain.trajectory).feasible  # the optimum breaks joint 4's torque
+    verdict = judge(dynamics_problem, scaled.trajectory)
+    assert verdict.feasible, verdict.reasons
+    assert verdict.max_ratio["torque"] == pytest.approx(1.0, abs=1e-6)  # slowed just enough
+    factor = scaled.stats["torque_scale"]
+    assert factor > 1.0 and verdict.duration_s == pytest.approx(factor * plain.trajectory.duration, rel=1e-12)
+
+
+def test_torque_scale_leaves_a_motion_within_the_limits_alone(robot, paper_problem):
+    problem = Problem(robot, paper_problem.q_start, paper_problem.q_goal, torque=robot.limits.torque)
+    plan = RuckigPlanner(torque="scale").plan(problem)
+    assert plan.stats["torque_scale"] == 1.0
+    assert plan.trajectory.duration == RuckigPlanner().plan(problem).trajectory.duration
+
+
+def test_torque_scale_fails_in_words_where_gravity_alone_is_too_much(robot, dynamics_problem):
+    weak = Problem(robot, dynamics_problem.q_start, dynamics_problem.q_goal, torque=[133.0] * 3 + [1.0] * 3,
+                   payload={"mass": 5.0, "com": [0.0, 0.0, 0.1]})
+    plan = RuckigPlanner(torque="scale").plan(weak)
+    assert plan.status is PlanStatus.FAILED and plan.trajectory is None
+    assert "gravity alone exceeds the torque limit of joint" in plan.message

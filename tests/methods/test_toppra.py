@@ -120,3 +120,15 @@ def test_waypoints_must_start_and_end_at_the_task(paper_problem):
         ToppraPlanner(path=wrong_start).plan(paper_problem)
     with pytest.raises(ValueError, match="angles"):
         ToppraPlanner(path=[[0.0] * 5, [1.0] * 5]).plan(paper_problem)
+
+
+def test_torque_limits_hold_at_the_judge_and_cost_time(dynamics_problem):
+    kinematic = Problem(dynamics_problem.robot, dynamics_problem.q_start, dynamics_problem.q_goal,
+                        dynamics_problem.velocity, dynamics_problem.acceleration, dynamics_problem.jerk)
+    free = judge(dynamics_problem, ToppraPlanner().plan(kinematic).trajectory)
+    plan = ToppraPlanner().plan(dynamics_problem)
+    assert plan.stats["torque_limits"] is True
+    verdict = judge(dynamics_problem, plan.trajectory)
+    assert "torque" not in verdict.violated and "jerk" in verdict.violated, verdict.reasons  # no jerk limit
+    assert free.max_ratio["torque"] > 1.2 and verdict.max_ratio["torque"] <= 1.0 + 1e-3
+    assert verdict.duration_s > 1.1 * free.duration_s
