@@ -17,10 +17,12 @@ import numpy as np
 
 import robots
 from bench.report import figures, result_figures, segment_cost, styles
+from bench.report import torque as torque_report
 from bench.report import markdown as md
 from bench.report.aggregate import median_duration_run, method_aggregate, spread
 from bench.report.confidence import median_interval, sign_test, wilson_interval
 from bench.report.pairing import nlp_labels, nlp_partner, option, per_seed_excess
+from bench.report.path_matters import path_section
 from bench.report.per_robot import robots_section
 from bench.sweep.files import write_atomic
 from bench.sweep.folder import FIGURES_DIR, REPORT_FILE
@@ -88,6 +90,27 @@ METHOD_DESCRIPTIONS = {
         "only the straight line."),
 }
 
+#: how each method treats torque limits, added to its description where a task has them
+TORQUE_NOTES = {
+    "bspline-ga": "Under torque limits every individual's time law is scaled onto them too (gravity does not "
+                  "scale with time: closed form per sample, tau(c) = g + (tau - g) / c^2).",
+    "bspline-uniform": "Under torque limits its time scaling includes them, as bspline-ga's.",
+    "bspline-random": "Under torque limits its time scaling includes them, as bspline-ga's.",
+    "bspline-ga-paper": "It ignores torque limits (no time scaling): its penalty has no torque term.",
+    "bspline-nlp": "Under torque limits the torques (CasADi RNEA, payload included) are constrained at its "
+                   "collocation points; with per_joint = true it searches the path too.",
+    "toppra": "Under torque limits it times its path with them too (toppra's JointTorqueConstraint on the same "
+              "inverse dynamics): the velocity/acceleration/torque optimum on the straight line.",
+    "ruckig": "It knows no torques; with torque = \"scale\" its optimum is slowed uniformly by the smallest "
+              "factor that fits the torque limits (what a practitioner does today).",
+    "drake-kto": "Under torque limits Drake's AddEffortBoundsAtNormalizedTimes bounds the torques (payload in "
+                 "Drake's plant) at effort_samples (default 50) uniform normalised times; between them the judge "
+                 "may find more.",
+    "poly3": "It ignores torque limits; the judge reports any violation.",
+    "poly5": "It ignores torque limits; the judge reports any violation.",
+    "paper-table3": "It ignores torque limits; the judge reports any violation.",
+}
+
 #: (NLP init, what the NLP run is, how to read the GA's excess over it)
 _GA_VS_NLP = (
     ("uniform", "the NLP optimum of its parametrization",
@@ -138,6 +161,7 @@ def render(out_dir: Path) -> Path:
         report.header(),
         report.paper_reproduction(),
         report.optimality(),
+        path_section(results),
         report.segments(),
         report.planning_time(),
         report.aggregates(),
@@ -159,6 +183,9 @@ class _Report:
         self.aggregated = [method_aggregate(label, results.runs(method=label)) for label in results.methods]
         self.figures_dir = results.folder / FIGURES_DIR
         self._robots: dict[str, robots.Robot | None] = {}
+        self.torque_tasks = set(results.torque_tasks)
+        #: the ratios the tables show: the kinematic ones, and torque where some task has torque limits
+        self.ratio_names = ("velocity", "acceleration", "jerk") + (("torque",) if self.torque_tasks else ())
 
     # ---------------------------------------------------------------------------------- header
     def header(self) -> str:
@@ -183,11 +210,18 @@ class _Report:
             lines.append(md.table(["", ""], [[name, str(value)] for name, value in facts if value], "ll"))
         lines += ["", f"{len(results.rows)} runs: {len(results.tasks)} task(s) x {len(results.methods)} "
                       f"method configuration(s) x seeds.", ""]
-        bounds = [[task, md.seconds(results.lower_bound(task))] for task in results.tasks]
-        bound_table = md.table(["task", "certified lower bound (s)"], bounds)
+        if self.torque_tasks:
+            header, bounds = torque_report.bound_rows(results)
+        else:
+            header, bounds = ["task", "certified lower bound (s)"], [[task, md.seconds(results.lower_bound(task))]
+                                                                     for task in results.tasks]
+        bound_table = md.table(header, bounds, "lr" + "lrl"[:len(header) - 2])
         if len(bounds) > 10:
-            bound_table = f"<details><summary>Lower bound per task ({len(bounds)} tasks)</summary>\n\n{bound_table}\n\n</details>"
+            what = "Lower bound and best known" if self.torque_tasks else "Lower bound"
+            bound_table = f"<details><summary>{what} per task ({len(bounds)} tasks)</summary>\n\n{bound_table}\n\n</details>"
         lines += [bound_table, "", _HOW_TO_READ]
+        if self.torque_tasks:
+            lines += ["", torque_report.BOUND_NOTE]
         return "\n".join(lines)
 
     # ------------------------------------------------------------------------ paper reproduction
@@ -195,14 +229,18 @@ class _Report:
         results = self.results
         if PAPER_TASK not in results.tasks:
             return None
-        paper = self.paper_labels
+        setting = self._paper_setting(PAPER_TASK)
+        paper = self.paper_labels if setting else []
         peers = [label for label in results.methods if label not in paper]
         bound = results.lower_bound(PAPER_TASK)
         lines = [
-            f"## Paper reproduction (task `{PAPER_TASK}`)",
+            f"## Paper reproduction (task `{PAPER_TASK}`)" if setting else
+            f"## The paper's task (`{PAPER_TASK}`) under this suite's limits",
             "",
             ("The paper's Table 4 beside the judge's figures on the same task. " if paper else
-             "The judge's figures on the paper's task (no method of the paper's Table 4 was run). ")
+             "The judge's figures on the paper's task (no method of the paper's Table 4 was run). " if setting else
+             "The paper's start and goal with this suite's limits, not the paper's, so the paper's Table 4 does not "
+             "apply. ")
             + "*ours*: the judged duration, "
             "median and [min, max] over seeds, of the feasible runs (of all runs, marked \\*, when none is "
             f"feasible), with the 95 % CI of that median; the ratios are "
@@ -211,16 +249,18 @@ class _Report:
             "",
         ]
         if paper:
-            header = ["method", "paper (s)", "ours (s)", "95 % CI (s)", "feasible", "velocity", "acceleration",
-                      "jerk", "gap"]
+            header = ["method", "paper (s)", "ours (s)", "95 % CI (s)", "feasible", *self.ratio_names, "gap",
+                      *self._gap_to_best_header]
             rows = [[self._display(label), md.seconds(PAPER_TIMES[results.method_name(label)])]
                     + self._judged_cells(label, bound) for label in paper]
             lines += [md.table(header, rows), ""]
             lines += self._why_not_feasible(paper) + self._descriptions(paper)
         if peers:
-            lines += ["### Peers", "",
-                      "The methods a robotics engineer would pick instead, on the same task and judge.", ""]
-            header = ["method", "ours (s)", "95 % CI (s)", "feasible", "velocity", "acceleration", "jerk", "gap"]
+            if paper:
+                lines += ["### Peers", "",
+                          "The methods a robotics engineer would pick instead, on the same task and judge.", ""]
+            header = ["method", "ours (s)", "95 % CI (s)", "feasible", *self.ratio_names, "gap",
+                      *self._gap_to_best_header]
             lines += [md.table(header, [[self._display(label)] + self._judged_cells(label, bound) for label in peers]), ""]
             lines += self._why_not_feasible(peers) + self._descriptions(peers)
         lines += self._joint_figures(PAPER_TASK)
@@ -246,12 +286,28 @@ class _Report:
             timing = md.seconds(durations[0]) + mark
         else:
             timing = f"{md.seconds(statistics.median(durations))} [{md.seconds(min(durations))}, {md.seconds(max(durations))}]{mark}"
-        ratios = [_worst(chosen, name) for name in ("velocity", "acceleration", "jerk")]
+        ratios = [_worst(chosen, name) for name in self.ratio_names]
         # no gap from infeasible durations: a starred duration is shown, its gap is not
         gap = statistics.median(durations) / bound - 1 if feasible and bound else None
+        best = self.results.best_known(PAPER_TASK)
+        to_best = [md.percent(statistics.median(durations) / best - 1 if feasible and best else None)]
         return [timing, _interval(median_interval(durations, seeds=[row["seed"] for row in chosen]), md.seconds),
                 _rate(len(feasible), len(runs)),
-                *(md.ratio(r) for r in ratios), md.percent(gap)]
+                *(md.ratio(r) for r in ratios), md.percent(gap), *(to_best if self.torque_tasks else [])]
+
+    @property
+    def _gap_to_best_header(self) -> list[str]:
+        return ["gap to best"] if self.torque_tasks else []
+
+    def _paper_setting(self, task: str) -> bool:
+        """Whether ``task`` runs under the paper's limits (the robot's, no torque limits), so that
+        the paper's Table 4 applies; assumed when the task's definition is unknown."""
+        definition, robot = self.results.task_definition(task), self.robot(task)
+        if definition is None or robot is None:
+            return True
+        return "torque" not in definition and all(
+            np.array_equal(np.asarray(definition[name], dtype=float), getattr(robot.limits, name))
+            for name in ("velocity", "acceleration", "jerk"))
 
     def _why_not_feasible(self, labels: list[str]) -> list[str]:
         lines = []
@@ -267,8 +323,9 @@ class _Report:
         by_name: dict[str, list[str]] = {}
         for label in labels:
             by_name.setdefault(self.results.method_name(label), []).append(label)
+        notes = TORQUE_NOTES if self.torque_tasks else {}
         lines = [f"- {', '.join(f'**{label}**' for label in group)}: {METHOD_DESCRIPTIONS.get(name, 'no description.')}"
-                 for name, group in by_name.items()]
+                 + (f" {notes[name]}" if name in notes else "") for name, group in by_name.items()]
         return ["What each row is:", "", *lines, ""]
 
     def _representatives(self, task: str) -> dict[str, dict]:
@@ -307,6 +364,8 @@ class _Report:
                                           self.figures_dir / f"{stem}_profiles_{key}.png")
             lines += [f"![profiles: {title}]({FIGURES_DIR}/{path.name})", "",
                       f"*Figure: {title}: joint position, velocity, acceleration and jerk vs time.*", ""]
+        if task in self.torque_tasks:
+            lines += self._torque_figures(task, definition, robot, curves, named)
         paths = [{label: flange_positions(robot, curves[label]["q"]) for label in group}
                  for _, _, group in named]
         path = figures.flange_path_figure(paths, self.styles, self.figures_dir / f"{stem}_flange_path.png")
@@ -315,6 +374,21 @@ class _Report:
                   "groups and axes), from Drake's forward kinematics (a MultibodyPlant of the robot's URDF). "
                   "Methods on the straight joint line share one curve (drawn wider for the earlier methods so "
                   "that coinciding lines stay visible); the others search the path.*", ""]
+        return lines
+
+    def _torque_figures(self, task: str, definition: dict, robot, curves: dict, named: list) -> list[str]:
+        """The torque figure of each group of methods: |tau| / limit per joint against time."""
+        loaded = torque_report.with_torques(robot, definition, curves)
+        limits = {"torque": torque_report.torque_limit(definition)}
+        lines = []
+        for key, title, group in named:
+            path = figures.profile_figure({label: loaded[label] for label in group}, limits, self.styles,
+                                          self.figures_dir / f"{_file_safe(task)}_torque_{key}.png",
+                                          rows=figures.TORQUE, height=3.4)
+            lines += [f"![torques: {title}]({FIGURES_DIR}/{path.name})", "",
+                      f"*Figure: {title}: joint torque divided by the joint's torque limit vs time (±1 dashed: the "
+                      "limits), by the judge's inverse dynamics of the plotted samples with the task's payload; the "
+                      "tables give the judge's maxima over all its samples.*", ""]
         return lines
 
     def _named_groups(self, labels: list[str]) -> list[tuple[str, str, list[str]]]:
@@ -357,9 +431,13 @@ class _Report:
                 _interval(median_interval([r["gap"] for r in ok], [r["task"] for r in ok], [r["seed"] for r in ok]),
                           md.percent),
                 _iqr(gaps, md.percent), md.percent(gaps.best), md.percent(gaps.worst)]
+            if self.torque_tasks:
+                to_best = spread(torque_report.gap_to_best(results, row) for row in ok)
+                cells.append(md.percent(to_best.median) if to_best else "—")
             rows.append([label, _rate(len(ok), len(runs)), *cells])
             gap_rows.append(result_figures.GapRow(label, np.array([row["gap"] for row in ok]), len(runs)))
-        lines += [md.table(["method", "feasible", "median gap", "95 % CI", "IQR", "best", "worst"], rows), ""]
+        lines += [md.table(["method", "feasible", "median gap", "95 % CI", "IQR", "best", "worst",
+                            *(["median gap to best"] if self.torque_tasks else [])], rows), ""]
         if any(len(row.gaps) > 1 for row in gap_rows):
             by_label = {row.label: row for row in gap_rows}
             panels = [[by_label[label] for label in group] for group in styles.groups(results.methods, self.paper_labels)]

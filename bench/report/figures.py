@@ -51,8 +51,12 @@ def legend_handles(styles: dict[str, Style], labels: list[str], texts: dict[str,
                    label=texts.get(label, label)) for label in labels]
 
 
+#: the row of the torque figure (the report puts the judge's torques under "tau", N m)
+TORQUE = (("tau", "torque / limit", "torque"),)
+
+
 def profile_figure(curves: dict[str, dict], limits: dict[str, np.ndarray], styles: dict[str, Style],
-                   path: Path) -> Path:
+                   path: Path, rows=QUANTITIES, height: float = 8.0) -> Path:
     """Position, velocity, acceleration and jerk of up to six methods: one column per joint.
 
     The derivative rows are divided by the joint's limit (±1 dashed), so every row shares one
@@ -64,11 +68,14 @@ def profile_figure(curves: dict[str, dict], limits: dict[str, np.ndarray], style
     limits : "velocity", "acceleration", "jerk" -> (dof,) rad-based
     styles : label -> Style
     path : the PNG to write
+    rows : the rows to draw, as in :data:`QUANTITIES` (:data:`TORQUE`: the torque figure, with
+        ``curves[label]["tau"]`` in N m and ``limits["torque"]``)
+    height : of the figure, in
     """
-    dof = next(iter(curves.values()))["q"].shape[1]
-    figure, axes = plt.subplots(len(QUANTITIES), dof, figsize=(1.0 + 2.1 * dof, 8.0), sharex=True,
+    dof = next(iter(curves.values()))[rows[0][0]].shape[1]
+    figure, axes = plt.subplots(len(rows), dof, figsize=(1.0 + 2.1 * dof, height), sharex=True,
                                 squeeze=False)
-    for row, (quantity, title, limit_name) in enumerate(QUANTITIES):
+    for row, (quantity, title, limit_name) in enumerate(rows):
         scale = np.ones(dof) if limit_name is None else np.asarray(limits[limit_name], dtype=float)
         values = {label: curve[quantity] / scale for label, curve in curves.items()}
         if limit_name is None:
@@ -91,7 +98,7 @@ def profile_figure(curves: dict[str, dict], limits: dict[str, np.ndarray], style
             ax.tick_params(labelsize=8)
             if row == 0:
                 ax.set_title(f"joint {joint + 1}", fontsize=10)
-            if row == len(QUANTITIES) - 1:
+            if row == len(rows) - 1:
                 ax.set_xlabel("t (s)", fontsize=9)
         axes[row, 0].set_ylabel(title, fontsize=9)
     labels = list(curves)
@@ -100,7 +107,7 @@ def profile_figure(curves: dict[str, dict], limits: dict[str, np.ndarray], style
     figure.legend(handles=legend_handles(styles, labels), loc="upper center", ncol=columns, fontsize=9,
                   frameon=False)
     legend_rows = -(-len(labels) // columns)
-    figure.subplots_adjust(left=0.6 / width + 0.02, right=0.99, bottom=0.07, top=1 - (0.5 + 0.25 * legend_rows) / height,
+    figure.subplots_adjust(left=0.6 / width + 0.02, right=0.99, bottom=0.56 / height, top=1 - (0.5 + 0.25 * legend_rows) / height,
                            wspace=0.3, hspace=0.12)
     return save(figure, path)
 

@@ -72,3 +72,19 @@ def per_seed_excess(ga_runs: list[dict], nlp_runs: list[dict]) -> list[tuple[str
         if row["feasible"] and partner is not None:
             pairs.append((row["task"], row["seed"], row["duration_s"] / partner["duration_s"] - 1))
     return pairs
+
+
+def straight_twin(results: ResultSet, label: str) -> str | None:
+    """The straight-line twin of the free-path config ``label`` (``per_joint`` true): the first
+    config of the same method with ``per_joint`` false and every other option equal (defaults
+    resolved); None when ``label`` is no free-path config or has no twin."""
+    if option(results, label, "per_joint") is not True:
+        return None
+    name = results.method_name(label)
+    for other in results.methods:
+        if other == label or results.method_name(other) != name or option(results, other, "per_joint") is not False:
+            continue
+        keys = (set(results.options(label)) | set(results.options(other))) - {"per_joint"}
+        if all(_comparable(option(results, label, key)) == _comparable(option(results, other, key)) for key in keys):
+            return other
+    return None

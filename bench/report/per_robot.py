@@ -104,12 +104,13 @@ def _gap_table(results, names: list[str], rows: dict) -> list[str]:
 
 
 def _binding(results, names: list[str], tasks: dict, rows: dict) -> list[str]:
+    limits = LIMITS + (("torque",) if results.torque_tasks else ())
     table, verdicts = [], []
     for name in names:
         feasible = [row for row in rows[name] if row["status"] == "ok"]
         optimal = [row for row in feasible if row["method"] == TIME_OPTIMAL]
         cells = []
-        for limit in LIMITS:
+        for limit in limits:
             binds = sum(_ratio(row, limit) >= BINDING for row in feasible)
             text = f"{binds}/{len(feasible)} runs"
             if optimal:
@@ -117,8 +118,8 @@ def _binding(results, names: list[str], tasks: dict, rows: dict) -> list[str]:
             cells.append(text)
         table.append([name, *cells])
         source = optimal or feasible
-        binding = [limit for limit in LIMITS if any(_ratio(row, limit) >= BINDING for row in source)]
-        never = [limit for limit in LIMITS if limit not in binding]
+        binding = [limit for limit in limits if any(_ratio(row, limit) >= BINDING for row in source)]
+        never = [limit for limit in limits if limit not in binding]
         verdicts.append(f"- **{name}**: " + (f"{', '.join(binding)} bind{'s' if len(binding) == 1 else ''}"
                                              if binding else "no limit binds")
                         + (f"; {', '.join(never)} never" if never else "")
@@ -128,7 +129,7 @@ def _binding(results, names: list[str], tasks: dict, rows: dict) -> list[str]:
     return ["### Which limit binds", "",
             f"A limit binds when the judged max |x| / limit over the motion is ≥ {BINDING:g}: {optimal_text}the "
             "feasible runs of every method that reach it.", "",
-            md.table(["robot", *LIMITS], table, "llll"), "", *verdicts, ""]
+            md.table(["robot", *limits], table, "l" * (1 + len(limits))), "", *verdicts, ""]
 
 
 def _ratio(row: dict, limit: str) -> float:

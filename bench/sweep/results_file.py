@@ -223,8 +223,20 @@ class ResultSet:
             return bounds[task]
         return next((row["lower_bound_s"] for row in self.runs(task) if row.get("lower_bound_s") is not None), None)
 
+    def best_known(self, task: str) -> float | None:
+        """The shortest judge-feasible duration any run of ``task`` found, s (None: no feasible run)."""
+        return min((row["duration_s"] for row in self.runs(task) if row["feasible"]), default=None)
+
+    @property
+    def torque_tasks(self) -> list[str]:
+        """The tasks with torque limits (metadata's definitions, else rows with a torque ratio)."""
+        return [task for task in self.tasks
+                if "torque" in (self.task_definition(task) or {})
+                or any("torque" in (row.get("max_ratio") or {}) for row in self.runs(task))]
+
     def task_definition(self, task: str) -> dict | None:
-        """metadata's {name, q_start, q_goal, velocity, acceleration, jerk} of ``task``."""
+        """metadata's {name, q_start, q_goal, velocity, acceleration, jerk} of ``task`` (and its
+        torque and payload where it has them)."""
         return next((t for t in (self.metadata or {}).get("tasks", []) if t["name"] == task), None)
 
     def robot_of(self, task: str) -> str | None:

@@ -66,9 +66,7 @@ def build_folder(folder: Path, suite: str, tasks: dict, configs: list[tuple], se
         robot = next(iter(tasks.values())).robot
         (folder / "metadata.json").write_text(json.dumps({
             "suite": suite, "robot": robot.name, "seeds": seeds,
-            "tasks": [{"name": name, "robot": p.robot.name, "q_start": p.q_start.tolist(), "q_goal": p.q_goal.tolist(),
-                       "velocity": p.velocity.tolist(), "acceleration": p.acceleration.tolist(),
-                       "jerk": p.jerk.tolist()} for name, p in tasks.items()],
+            "tasks": [task_definition(name, p) for name, p in tasks.items()],
             "methods": [{"label": label, "name": cls.name, "options": options, "stochastic": bool(cls.stochastic)}
                         for label, cls, options in configs],
             "trajbench_version": "0.1.0", "git_commit": None, "packages": {"numpy": "test"},
@@ -78,6 +76,19 @@ def build_folder(folder: Path, suite: str, tasks: dict, configs: list[tuple], se
     return rows
 
 
+def task_definition(name: str, p) -> dict:
+    """The metadata's definition of task ``name``, the Problem ``p`` (torque and payload where set)."""
+    definition = {"name": name, "robot": p.robot.name, "q_start": p.q_start.tolist(), "q_goal": p.q_goal.tolist(),
+                  "velocity": p.velocity.tolist(), "acceleration": p.acceleration.tolist(), "jerk": p.jerk.tolist()}
+    if p.torque is not None:
+        definition["torque"] = p.torque.tolist()
+    if p.payload is not None:
+        I = p.payload.inertia
+        definition["payload"] = {"mass": p.payload.mass, "com": p.payload.com.tolist(),
+                                 "inertia": [I[0, 0], I[1, 1], I[2, 2], I[0, 1], I[0, 2], I[1, 2]]}
+    return definition
+
+
 def write_rows(folder: Path, rows: list[dict]) -> Path:
     """Write ``rows`` as ``folder/results.jsonl``, sorted by (task, method, seed)."""
     Path(folder).mkdir(parents=True, exist_ok=True)
@@ -85,3 +96,14 @@ def write_rows(folder: Path, rows: list[dict]) -> Path:
     ordered = sorted(rows, key=lambda row: (row["task"], row["method"], row["seed"]))
     path.write_text("".join(json.dumps(row) + "\n" for row in ordered), encoding="utf-8")
     return path
+
+
+def hand_row(task, method, seed, duration, feasible=True, name=None, options=None, stochastic=False, bound=3.4853):
+    """A row as the runner writes it, with made-up judged figures (to test the report's arithmetic)."""
+    return {"run_id": f"{task}__{method}__s{seed}", "suite": "hand", "task": task, "method": method, "seed": seed,
+            "status": "ok" if feasible else "infeasible", "feasible": feasible, "duration_s": duration,
+            "lower_bound_s": bound, "gap": duration / bound - 1, "planning_time_s": 0.01,
+            "max_ratio": {"velocity": 0.5, "acceleration": 1.0, "jerk": 1.0 if feasible else 1.5},
+            "boundary_error": None, "trajectory": None, "config": {"name": name or method, "options": options or {}},
+            "reasons": [] if feasible else ["jerk limit exceeded on joint 4"], "violated": [] if feasible else ["jerk"],
+            "message": "", "stats": {}, "stochastic": stochastic}

@@ -20,7 +20,7 @@ from methods.ruckig_planner import RuckigPlanner
 from methods.toppra_planner import ToppraPlanner
 
 from harness_helpers import FailingPlanner
-from results_builder import build_folder, write_rows
+from results_builder import build_folder, hand_row as _hand, write_rows
 
 CONFIGS = [
     ("bspline-ga", BSplineGAPlanner, {"population": 10, "generations": 5}),
@@ -112,15 +112,6 @@ def test_a_folder_without_results_is_input_error(tmp_path):
         render(tmp_path)
 
 
-def _hand(task, method, seed, duration, feasible=True, name=None, options=None, stochastic=False, bound=3.4853):
-    """A row as the runner writes it, with made-up judged figures (to test the report's arithmetic)."""
-    return {"run_id": f"{task}__{method}__s{seed}", "suite": "hand", "task": task, "method": method, "seed": seed,
-            "status": "ok" if feasible else "infeasible", "feasible": feasible, "duration_s": duration,
-            "lower_bound_s": bound, "gap": duration / bound - 1, "planning_time_s": 0.01,
-            "max_ratio": {"velocity": 0.5, "acceleration": 1.0, "jerk": 1.0 if feasible else 1.5},
-            "boundary_error": None, "trajectory": None, "config": {"name": name or method, "options": options or {}},
-            "reasons": [] if feasible else ["jerk limit exceeded on joint 4"], "violated": [] if feasible else ["jerk"],
-            "message": "", "stats": {}, "stochastic": stochastic}
 
 
 def test_ga_vs_nlp_per_seed_and_against_its_own_polish(tmp_path):
