@@ -1,4 +1,4 @@
-"""``trajbench perf``: planning time of every method on the paper's task, with a calibration.
+"""``trajbench perf``: planning time of every method on the paper's task (or ``--task``), with a calibration.
 
 With ``robots`` (``--robot``) each method plans instead the first task of each named robot in
 the bundled ``robots`` suite, the robots taking turns run by run (so a ratio between robots
@@ -12,7 +12,8 @@ method: median / min / max of the wall time of ``plan``, measured by the harness
 ``Plan.planning_time_s`` beside it, the first call's time and stats timings (one-time builds
 show there), and the median planning time as a ratio to the calibration workload
 (:mod:`bench.perf.calibration`) timed in the same process before and after the methods, so that
-figures from different machines compare.
+figures from different machines compare. The judge's time per sample on the task (with and
+without its torque check) is measured beside them (:mod:`bench.perf.judge_time`).
 """
 
 from __future__ import annotations
@@ -25,6 +26,7 @@ import numpy as np
 from bench.report import markdown as md
 from bench.perf.calibration import calibration_times, timed
 from bench.errors import InputError
+from bench.perf.judge_time import format_judge_timing, judge_timing
 from bench.perf.tasks import PAPER_TASK, PerfTask
 from bench.sweep.metadata import cpu_description, git_state
 from bench.sweep.suite import load_suite
@@ -33,8 +35,6 @@ from bench.sweep.suite import load_suite
 PERF_KIND = "trajbench-perf"
 #: version of the perf JSON layout (2: ``planning_time_s`` is the harness's wall time)
 PERF_FORMAT = 2
-#: the suite and task perf runs on
-PERF_SUITE, PERF_TASK = PAPER_TASK.suite, PAPER_TASK.task
 #: calibration repeats before and after the methods
 CALIBRATION_REPEATS = 5
 #: the suite whose first task of each robot is that robot's perf task (``--robot``)
@@ -66,23 +66,43 @@ def robot_problems(names: list[str]) -> dict:
     return problems
 
 
+def perf_task(text: str) -> PerfTask:
+    """The :class:`PerfTask` named ``suite/task``: a bundled suite (or a suite file's path) and
+    one of its tasks.
+
+    Raises
+    ------
+    InputError
+        naming what is wrong.
+    """
+    suite, _, task = text.rpartition("/")
+    if not suite or not task:
+        raise InputError(f"--task: expected SUITE/TASK (e.g. dynamics/table4), got {text!r}")
+    tasks = [spec.name for spec in load_suite(suite).tasks]
+    if task not in tasks:
+        raise InputError(f"--task: suite {suite!r} has no task {task!r}; its tasks: {', '.join(tasks)}")
+    return PerfTask(suite, task)
+
+
 def run_perf(methods: list[str] | None = None, repeats: int = 10, warmup: int = 1,
-             robot_names: list[str] | None = None) -> dict:
-    """Time the planners on the paper's task, or on one task of each robot of ``robot_names``.
+             robot_names: list[str] | None = None, task: PerfTask = PAPER_TASK) -> dict:
+    """Time the planners on ``task`` (the paper's), or on one task of each robot of ``robot_names``.
 
     Parameters
     ----------
     methods : registered method names (default: every one in ``methods.REGISTRY``)
     repeats : measured runs per method (and robot), >= 1
     warmup : unmeasured runs before them, >= 0
-    robot_names : None (the paper's task), or robots of the ``robots`` suite
+    robot_names : None (``task``), or robots of the ``robots`` suite
+    task : the task timed without ``robot_names``
 
     Returns
     -------
     JSON-safe dict: ``kind``, ``format``, ``task``, ``git_commit`` and ``git_dirty`` (the
     commit of the timed code, and whether its files, ``reports/`` aside, differ from it; None
     outside a git checkout), ``repeats``, ``warmup``, ``calibration_s`` (median of the
-    calibration workload), ``calibration`` (its runs before and after), ``machine``, and
+    calibration workload), ``calibration`` (its runs before and after), ``machine``, ``judge``
+    (:func:`bench.perf.judge_time.judge_timing` on the task; None with ``robot_names``), and
     ``methods`` {name: figures, see :func:`measure`}; with ``robot_names`` the ``methods``
     keys are ``name@robot``, each entry has its ``robot`` and ``task``, ``task`` is None and
     ``robots`` lists them, and ``per_evaluation_ratio`` {name: {robot: {median, min}}} (time per
@@ -103,18 +123,18 @@ def run_perf(methods: list[str] | None = None, repeats: int = 10, warmup: int = 
     if unknown:
         raise InputError(f"unknown method(s) {', '.join(unknown)}; registered: {', '.join(REGISTRY)}")
     if robot_names is None:
-        problems = {None: (PERF_TASK, paper_problem())}
+        problems = {None: (task.task, task.problem())}
     else:
         problems = robot_problems(list(dict.fromkeys(robot_names)))
     before = calibration_times(CALIBRATION_REPEATS)
     figures = {}
     for name in names:
         entries = measure_each(REGISTRY[name](), [problem for _, problem in problems.values()], repeats, warmup)
-        for (robot, (task, _)), entry in zip(problems.items(), entries):
+        for (robot, (task_name, _)), entry in zip(problems.items(), entries):
             if robot is None:
                 figures[name] = entry
             else:
-                figures[f"{name}@{robot}"] = {"robot": robot, "task": task, **entry}
+                figures[f"{name}@{robot}"] = {"robot": robot, "task": task_name, **entry}
     after = calibration_times(CALIBRATION_REPEATS)
     calibration = statistics.median(before + after)
     commit, dirty = git_state(ignore=("reports",))
@@ -124,7 +144,7 @@ def run_perf(methods: list[str] | None = None, repeats: int = 10, warmup: int = 
     result = {
         "kind": PERF_KIND,
         "format": PERF_FORMAT,
-        "task": {"suite": PERF_SUITE, "name": PERF_TASK} if robot_names is None else None,
+        "task": {"suite": task.suite, "name": task.task} if robot_names is None else None,
         "git_commit": commit,
         "git_dirty": dirty,
         "repeats": repeats,
@@ -133,6 +153,7 @@ def run_perf(methods: list[str] | None = None, repeats: int = 10, warmup: int = 
         "calibration": {"before_s": statistics.median(before), "after_s": statistics.median(after),
                         "repeats": CALIBRATION_REPEATS},
         "machine": machine_info(),
+        "judge": judge_timing(problems[None][1], repeats) if robot_names is None else None,
         "methods": figures,
     }
     if robot_names is not None:
@@ -265,6 +286,8 @@ def format_perf(result: dict) -> str:
                      stats or ""])
     lines.append(md.table(["method", "median", "min", "max", "method's own (median)", "x calibration",
                            "first call", "per evaluation", "stats (median)"], rows, "lrrrrrrrl"))
+    if result.get("judge"):
+        lines += ["", format_judge_timing(result["judge"])]
     for name, ratios in (result.get("per_evaluation_ratio") or {}).items():
         first = next(iter(ratios))
         lines.append(f"{name}: time per evaluation / {first}'s (median, min): "

@@ -12,7 +12,7 @@ import methods
 from bench.perf.calibration import calibration_times, workload
 from bench.perf.check import compare
 from bench.errors import InputError
-from bench.perf.planning_time import PERF_KIND, format_perf, measure, paper_problem, run_perf
+from bench.perf.planning_time import PERF_KIND, format_perf, measure, paper_problem, perf_task, run_perf
 from bench.sweep.suite import SUITES_DIR
 from methods.bspline_nlp import BsplineNlpPlanner
 
@@ -51,6 +51,28 @@ def test_perf_runs_on_the_papers_task_and_is_json_safe(tmp_path, paper_suite_loa
     assert compare(path, path).ok  # the gate reads what perf writes
     table = format_perf(result)
     assert "| ruckig |" in table and "calibration workload" in table
+
+
+def test_perf_on_a_torque_task_times_the_judge_with_and_without_its_torque_check(tmp_path):
+    suite = tmp_path / "torque.toml"
+    suite.write_text('name = "torque"\nrobot = "aubo_i5"\n\n[[tasks]]\nname = "t"\n'
+                     "q_start = [0.5236, 0.0, 2.0944, 1.0472, 1.5708, 1.0472]\nq_goal = [0.0, 1.5708, 0.0, -1.5708, 0.0, 0.0]\n"
+                     "torque = [133.0, 133.0, 133.0, 13.5, 13.5, 13.5]\npayload = { mass = 5.0 }\n")
+    result = run_perf(methods=["ruckig"], repeats=1, warmup=0, task=perf_task(f"{suite}/t"))
+    assert result["task"] == {"suite": str(suite), "name": "t"}
+    timing = result["judge"]
+    assert timing["samples"] > 1000 and timing["judge_s"] > 0 and timing["kinematic_judge_s"] > 0
+    assert timing["torque_per_sample_s"] == pytest.approx(
+        (timing["judge_s"] - timing["kinematic_judge_s"]) / timing["samples"])
+    assert "of which the torque check" in format_perf(result)
+    assert run_perf(methods=["ruckig"], repeats=1, warmup=0)["judge"]["torque_per_sample_s"] is None
+
+
+@pytest.mark.parametrize("text, words", [("paper", "expected SUITE/TASK"), ("paper/nope", "has no task 'nope'"),
+                                         ("nope/table4", "unknown suite 'nope'")])
+def test_a_bad_perf_task_is_an_input_error(text, words):
+    with pytest.raises(InputError, match=words):
+        perf_task(text)
 
 
 def test_perf_per_robot_alternates_the_robots_and_compares_evaluations():
