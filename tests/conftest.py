@@ -55,14 +55,10 @@ def three_problems(request, robot, paper_problem, short_problem):
     return {"paper": paper_problem, "joint1": Problem(robot, *JOINT1_TASK), "short": short_problem}[request.param]
 
 
-#: the dynamics suite's payload: 5 kg, its centre 0.1 m along the flange's z axis
-DYNAMICS_PAYLOAD = {"mass": 5.0, "com": [0.0, 0.0, 0.1], "inertia": [0.01, 0.01, 0.01, 0.0, 0.0, 0.0]}
-
-
 @pytest.fixture(scope="session")
 def dynamics_problem(robot):
     """The dynamics suite's paper task: the paper's velocities, acceleration and jerk x 10, the
-    rated effort (133 / 13.5 N m) and :data:`DYNAMICS_PAYLOAD`; torque binds on joint 4."""
-    limits = robot.limits
-    return Problem(robot, PAPER_Q_START, PAPER_Q_GOAL, limits.velocity, 10 * limits.acceleration,
-                   10 * limits.jerk, torque=limits.torque, payload=DYNAMICS_PAYLOAD)
+    rated effort (133 / 13.5 N m) and the suite's 5 kg payload; torque binds on joint 4."""
+    from bench.sweep.tasks import DYNAMICS_PAYLOAD, dynamics_limits
+
+    return Problem(robot, PAPER_Q_START, PAPER_Q_GOAL, **dynamics_limits(robot), payload=DYNAMICS_PAYLOAD)
