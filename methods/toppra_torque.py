@@ -26,7 +26,7 @@ class BatchedJointTorqueConstraint(JointTorqueConstraint):
 
     def __init__(self, dynamics, limit):
         limit = np.asarray(limit, dtype=float)
-        super().__init__(lambda q, qd, qdd: dynamics(q[None], qd[None], qdd[None])[0],
+        super().__init__(dynamics.at,
                          np.column_stack([-limit, limit]), np.zeros(len(limit)),
                          discretization_scheme=DiscretizationType.Interpolation)
         self.dynamics = dynamics
