@@ -71,12 +71,12 @@ def test_a_kinematic_report_has_no_torque_parts(tmp_path, paper_problem):
 
 def test_does_the_path_matter_compares_each_free_path_with_its_twin(tmp_path):
     ga = "bspline-ga"
-    rows = [_hand("a", "ga", s, d, name=ga, stochastic=True) for s, d in enumerate([2.00, 2.10, 2.20])]
-    rows += [_hand("a", "ga-pj", s, d, name=ga, options={"per_joint": True}, stochastic=True)
+    rows = [_hand("a", "ga", s, d, name=ga, stochastic=True, bound=1.0) for s, d in enumerate([2.00, 2.10, 2.20])]
+    rows += [_hand("a", "ga-pj", s, d, name=ga, options={"per_joint": True}, stochastic=True, bound=1.0)
              for s, d in enumerate([1.90, 1.95, 2.40])]
-    rows += [_hand("b", "ga", 0, 3.0, name=ga, stochastic=True),
-             _hand("b", "ga-pj", 0, 3.3, name=ga, options={"per_joint": True}, stochastic=True)]
-    rows += [_hand("a", "other-pj", 0, 1.0, name=ga, options={"per_joint": True, "samples": 8})]  # no twin
+    rows += [_hand("b", "ga", 0, 3.0, name=ga, stochastic=True, bound=1.0),
+             _hand("b", "ga-pj", 0, 3.3, name=ga, options={"per_joint": True}, stochastic=True, bound=1.0)]
+    rows += [_hand("a", "other-pj", 0, 1.0, name=ga, options={"per_joint": True, "samples": 8}, bound=1.0)]  # no twin
     write_rows(tmp_path, rows)
     text = render(tmp_path).read_text()
     section = text.split("## Does the path matter?")[1].split("\n## ")[0]
