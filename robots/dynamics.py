@@ -5,7 +5,9 @@ an optional payload welded to the flange, gravity 9.81 m/s^2 along the base's -z
 inertia, no friction. One implementation serves both backends: it works on 3-vectors held as
 tuples of scalars, each scalar a NumPy array of samples (vectorised) or a CasADi expression,
 and drops the terms that the chain's constants make zero (an axis along z, quarter-turn joint
-origins), so the NumPy pass does only the arithmetic the arm needs. Checked against Drake's
+origins). For NumPy and plain floats it is traced once into straight-line code (a Python
+function of the joint values doing only the arithmetic the arm needs), so no bookkeeping runs
+per call. Checked against Drake's
 ``MultibodyPlant`` (``tests/robots/test_dynamics.py``); the algorithm and the measurements:
 ``docs/robots.md#inverse-dynamics``.
 """
@@ -75,6 +77,66 @@ def _add(*terms):
             continue
         total = term if _is_constant(total) and total == 0.0 else total + term
     return total
+
+
+class _Symbol:
+    """A value of the recursion while it is traced into straight-line code (:class:`_Code`)."""
+
+    __slots__ = ("code", "name")
+
+    def __init__(self, code: "_Code", name: str):
+        self.code, self.name = code, name
+
+    def __add__(self, other):
+        return self.code.assign(f"{self.name} + {_term(other)}", self, other)
+
+    def __radd__(self, other):
+        return self.code.assign(f"{_term(other)} + {self.name}", other, self)
+
+    def __mul__(self, other):
+        return self.code.assign(f"{self.name} * {_term(other)}", self, other)
+
+    def __rmul__(self, other):
+        return self.code.assign(f"{_term(other)} * {self.name}", other, self)
+
+    def __neg__(self):
+        return self.code.assign(f"-{self.name}", self)
+
+
+def _term(x) -> str:
+    return x.name if isinstance(x, _Symbol) else repr(float(x))
+
+
+class _Code:
+    """Straight-line code recorded from operations on :class:`_Symbol` values."""
+
+    def __init__(self):
+        self.lines: list[tuple[str, str, tuple[str, ...]]] = []  # (target, expression, names it reads)
+
+    def assign(self, text: str, *operands) -> _Symbol:
+        name = f"t{len(self.lines)}"
+        self.lines.append((name, text, tuple(x.name for x in operands if isinstance(x, _Symbol))))
+        return _Symbol(self, name)
+
+    def function(self, inputs: list[str], outputs: list):
+        """The recorded code as ``f(*inputs, sin, cos) -> tuple(outputs)``; every value is
+        deleted after its last use, so a batch holds only the arrays still needed."""
+        returned = {x.name for x in outputs if isinstance(x, _Symbol)}
+        last = {}
+        for index, (_, _, names) in enumerate(self.lines):
+            for name in names:
+                last[name] = index
+        body = []
+        for index, (target, text, names) in enumerate(self.lines):
+            body.append(f"    {target} = {text}")
+            dead = sorted({name for name in names if last[name] == index and name not in returned})
+            if dead:
+                body.append(f"    del {', '.join(dead)}")
+        source = (f"def traced({', '.join([*inputs, 'sin', 'cos'])}):\n" + "\n".join(body)
+                  + f"\n    return ({', '.join(map(_term, outputs))},)\n")
+        namespace: dict = {}
+        exec(compile(source, "<robots.dynamics traced>", "exec"), namespace)
+        return namespace["traced"]
 
 
 def _sub(a, b):
@@ -150,6 +212,12 @@ class InverseDynamics:
                                 _constants(joint.origin[:3, 3]), _constants(joint.axis), float(inertial.mass),
                                 _constants(inertial.mass * com), _constants(about_origin)))
         self._bodies = tuple(bodies)
+        self._traced: dict[tuple[bool, bool, bool], object] = {}
+
+    @property
+    def key(self) -> tuple:
+        """Every constant of the model (hashable): equal keys, equal dynamics (a cache key)."""
+        return self._bodies
 
     def __call__(self, q, qd, qdd, gravity: bool = True) -> np.ndarray:
         """Joint torques, vectorised over samples (NumPy).
@@ -165,13 +233,18 @@ class InverseDynamics:
         (N, dof) N m
         """
         q = np.atleast_2d(np.asarray(q, dtype=float))
-        columns = [[0.0] * self.dof if x is None else list(np.asarray(x, dtype=float).reshape(q.shape).T)
-                   for x in (qd, qdd)]
-        torques = self.expressions(list(q.T), *columns, np.sin, np.cos, gravity)
-        return np.stack([np.broadcast_to(t, len(q)) for t in torques], axis=1)
+        # one contiguous row per joint: every operation of the traced code runs on contiguous memory
+        given = [np.ascontiguousarray(np.asarray(x, dtype=float).reshape(q.shape).T) for x in (q, qd, qdd)
+                 if x is not None]
+        traced = self._function(qd is not None, qdd is not None, gravity)
+        torques = traced(*(row for x in given for row in x), np.sin, np.cos)
+        out = np.empty(q.shape)
+        for j, t in enumerate(torques):
+            out[:, j] = t
+        return out
 
     def at(self, q, qd, qdd) -> np.ndarray:
-        """Joint torques of one state (Python floats: ~20x faster than a batch of one).
+        """Joint torques of one state (on Python floats: faster than a batch of one).
 
         Parameters
         ----------
@@ -181,8 +254,23 @@ class InverseDynamics:
         -------
         (dof,) N m
         """
-        state = [[float(v) for v in x] for x in (q, qd, qdd)]
-        return np.array(self.expressions(*state, math.sin, math.cos), dtype=float)
+        state = [float(v) for x in (q, qd, qdd) for v in x]
+        return np.array(self._function(True, True, True)(*state, math.sin, math.cos), dtype=float)
+
+    def _function(self, velocity: bool, acceleration: bool, gravity: bool):
+        """:meth:`expressions` traced into a function of the joint values (q, then qd and qdd where
+        given, then sin and cos), built on first use; a term not given is zero."""
+        key = (velocity, acceleration, gravity)
+        if key not in self._traced:
+            code = _Code()
+            names = {x: [f"{x}{j}" for j in range(self.dof)] for x in ("q", "qd", "qdd")}
+            given = {"q": True, "qd": velocity, "qdd": acceleration}
+            state = [[_Symbol(code, name) for name in names[x]] if given[x] else [0.0] * self.dof for x in names]
+            torques = self.expressions(*state, lambda x: code.assign(f"sin({x.name})", x),
+                                       lambda x: code.assign(f"cos({x.name})", x), gravity)
+            inputs = [name for x in names if given[x] for name in names[x]]
+            self._traced[key] = code.function(inputs, torques)
+        return self._traced[key]
 
     def expressions(self, q, qd, qdd, sin, cos, gravity: bool = True) -> list:
         """The recursion on any backend: one torque per joint.
