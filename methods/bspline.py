@@ -287,6 +287,42 @@ def population_extrema(T, Q, samples_per_segment: int):
     return tuple(np.where(valid[:, None], x, np.inf) for x in extrema)
 
 
+@functools.lru_cache(maxsize=None)
+def _position_matrix(n: int, samples_per_segment: int) -> np.ndarray:
+    """(S*m, n): rows map control points to the value at the samples of :func:`_sampling_matrices`."""
+    u = np.linspace(0.0, 1.0, samples_per_segment)
+    local = np.stack([u**3, u**2, u, np.ones_like(u)], axis=1) @ BASIS  # (m, 4)
+    matrix = np.zeros((n - 3, samples_per_segment, n))
+    for i in range(n - 3):
+        matrix[i, :, i:i + 4] = local
+    return matrix.reshape(-1, n)
+
+
+def population_states(T, R, samples_per_segment: int):
+    """Value, velocity and acceleration in time at ``samples_per_segment`` u per segment (u = 0
+    .. 1 inclusive, segment-major), for a whole population.
+
+    Parameters
+    ----------
+    T : (pop, n) s, strictly increasing t(u)
+    R : (pop, n, columns), control points of the coordinates (ratios, or rad)
+    samples_per_segment : int >= 2
+
+    Returns
+    -------
+    value, velocity, acceleration : each (pop, S*m, columns), in R's unit per s^0, s^1, s^2
+    """
+    T = np.asarray(T, dtype=float)
+    R = np.asarray(R, dtype=float)
+    n = T.shape[1]
+    W1, W2, _ = _sampling_matrices(n, samples_per_segment)
+    t1, t2 = (T @ W1.T)[..., None], (T @ W2.T)[..., None]  # (pop, S*m, 1)
+    value = _position_matrix(n, samples_per_segment) @ R  # (S*m, n) @ (pop, n, columns)
+    velocity = (W1 @ R) / t1
+    acceleration = (W2 @ R - velocity * t2) / (t1 * t1)
+    return value, velocity, acceleration
+
+
 def _refined_maximum(rows: np.ndarray) -> np.ndarray:
     """Maximum of every row of samples, refined by a parabola.
 

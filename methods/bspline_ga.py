@@ -16,8 +16,10 @@ Fitness: the paper's eqs. (15)-(16) with the exact maxima of |velocity|, |accele
 on every segment (roots of their critical polynomials, :mod:`methods.spline_maxima`; equal to
 ``numpy.roots``-based maxima to ~1e-14 relative on every individual measured, never above them);
 with ``time_scaling`` (default) every individual is scaled onto the limits, so the fitness
-ranks shapes by their shortest feasible duration. The winner is re-measured independently at
-:data:`DENSE_SAMPLES` samples per segment. :meth:`PenaltyFitness.evaluate` is the batch API
+ranks shapes by their shortest feasible duration. Under torque limits each individual is then
+slowed further by the closed-form factor that fits its torques at the same ``samples`` u per
+segment (gravity does not scale with time: :mod:`methods.torque_scaling`). The winner is
+re-measured independently at :data:`DENSE_SAMPLES` samples per segment. :meth:`PenaltyFitness.evaluate` is the batch API
 (decoded genes -> durations, maxima, fitness).
 
 Usage: ``BSplineGAPlanner(population=100, generations=100).plan(problem, seed=0)``. Every
@@ -38,6 +40,7 @@ from methods import bspline, ga, spline_maxima
 from methods.options import build_options
 from methods.plan import Plan, PlanStatus, stationary_plan
 from methods.problem import Problem
+from methods.torque_scaling import PopulationTorque, rest_violation
 
 SEGMENTS = 7
 CONTROL_POINTS = SEGMENTS + 3
@@ -106,17 +109,29 @@ class ThirdDifferenceShape:
     ----------
     columns : 1 (one shape for every joint) or dof
     half_width : decoding range [-half_width, half_width] of every shape gene
+    deviation : None (each column's genes independent), or with several columns a shared
+        shape (genes on [-half_width, half_width]) plus each column's deviation from it (genes on
+        [-deviation, deviation]): 4 + 4 columns genes
     """
 
-    def __init__(self, columns: int, half_width: float):
+    def __init__(self, columns: int, half_width: float, deviation: float | None = None):
         self.columns = columns
-        self.genes = len(SHAPE_SEGMENTS) * columns
-        self.low, self.high = np.full(self.genes, -half_width), np.full(self.genes, half_width)
+        self.shared = deviation is not None and columns > 1
+        count = len(SHAPE_SEGMENTS)
+        widths = ([half_width] * count + [deviation] * count * columns if self.shared
+                  else [half_width] * count * columns)
+        self.genes = len(widths)
+        self.high = np.array(widths, dtype=float)
+        self.low = -self.high
 
     def ratios(self, genes: np.ndarray) -> np.ndarray:
-        """(pop, 4 * columns) genes -> (pop, 4, columns) interior ratios."""
+        """(pop, genes) -> (pop, 4, columns) interior ratios."""
         offset, matrix = third_difference_map()
-        per_column = genes.reshape(len(genes), self.columns, -1)  # (pop, columns, 4)
+        if self.shared:
+            count = len(SHAPE_SEGMENTS)
+            per_column = genes[:, None, :count] + genes[:, count:].reshape(len(genes), self.columns, count)
+        else:
+            per_column = genes.reshape(len(genes), self.columns, -1)  # (pop, columns, 4)
         return np.swapaxes(offset + per_column @ matrix.T, 1, 2)
 
 
@@ -279,11 +294,15 @@ class BSplineSearchOptions:
 
 @dataclass(frozen=True)
 class BSplineGAOptions(BSplineSearchOptions):
-    """Options of ``bspline-ga``: the shared ones, ``shape_range`` and ``per_joint``."""
+    """Options of ``bspline-ga``: the shared ones, ``shape_range``, ``per_joint`` and
+    ``joint_deviation`` (with ``per_joint``: None searches every joint's shape genes
+    independently; a number d searches one shared shape plus each joint's deviation from it,
+    on [-d, d]; docs/methods.md#the-path-per-joint)."""
 
     time_range: tuple[float, float] = (0.95, 1.05)
     shape_range: float = 0.2
     per_joint: bool = False
+    joint_deviation: float | None = None
 
 
 @dataclass(frozen=True)
@@ -313,6 +332,9 @@ def check_search_options(options: BSplineSearchOptions) -> None:
         raise ValueError(f"time_range must satisfy 0 < low <= high, got {options.time_range}")
     if getattr(options, "shape_range", 1.0) <= 0:
         raise ValueError(f"shape_range must be positive, got {options.shape_range}")
+    deviation = getattr(options, "joint_deviation", None)
+    if deviation is not None and not deviation > 0:
+        raise ValueError(f"joint_deviation must be positive (or none), got {deviation}")
 
 
 class BSplineGAPlanner:
@@ -332,13 +354,16 @@ class BSplineGAPlanner:
     def layout(self, problem: Problem, time_range, rng: np.random.Generator):
         """The genome layout for ``problem``; ``time_range`` is already in s."""
         columns = problem.dof if self.options.per_joint else 1
-        return ClampedLayout(ThirdDifferenceShape(columns, self.options.shape_range), time_range)
+        return ClampedLayout(ThirdDifferenceShape(columns, self.options.shape_range, self.options.joint_deviation),
+                             time_range)
 
     def plan(self, problem: Problem, seed: int = 0) -> Plan:
         start = time.perf_counter()
         options = self.options
         if problem.is_stationary:
             return stationary_plan(problem, start)
+        if problem.torque is not None and options.time_scaling and (message := rest_violation(problem)):
+            return Plan(None, time.perf_counter() - start, PlanStatus.FAILED, {}, message)
         nominal = float(np.max(minimum_durations(problem))) / SEGMENTS
         rng = np.random.default_rng(seed)
         layout = self.layout(problem, (options.time_range[0] * nominal, options.time_range[1] * nominal), rng)
@@ -459,6 +484,9 @@ class PenaltyFitness:
         self.critical = [np.rad2deg(limit) * (1 - options.margin)
                          for limit in (problem.velocity, problem.acceleration, problem.jerk)]
         self.weights = (options.K_V, options.K_A, options.K_J)
+        # torque limits act through the time scaling only (without it, as in the paper, they are ignored)
+        self.torque = (PopulationTorque(problem, options.margin)
+                       if problem.torque is not None and options.time_scaling else None)
         # ratio maxima -> largest joint maximum / critical value: per joint, or the worst joint
         per_joint = [np.rad2deg(self.scale) / critical for critical in self.critical]
         self._column_weights = (per_joint if layout.columns > 1
@@ -501,17 +529,27 @@ class PenaltyFitness:
         -------
         T : (1, n) s, the time control points to return
         check : dict, JSON-ready: ``samples``, ``ratios_before_rescale`` and ``ratios`` (largest
-            dense maximum / critical value over the joints, per quantity), ``time_rescale`` (the
-            factor applied to T) and ``feasible``
+            dense maximum / critical value over the joints, per quantity; torque too where the
+            fitness counts it: sampled, not exact, so it can need a slow-down), ``time_rescale``
+            (the factor applied to T) and ``feasible``
         """
         before = self.ratios(self.sampled_maxima(T, R, DENSE_SAMPLES))[:, 0]
         factor = 1.0
         if self.options.time_scaling and np.max(before) > 1 + DENSE_TOLERANCE:
             found = self.scale_factors(before[:, None])[0]
             factor = found if np.isfinite(found) else 1.0
-        T = T * factor
+        names = ["velocity", "acceleration", "jerk"]
         after = before / factor ** np.arange(1, 4)
-        names = ("velocity", "acceleration", "jerk")
+        if self.torque is not None:
+            torque_before = self.torque.ratio(T * factor, R, DENSE_SAMPLES)
+            found = self.torque.factors(T * factor, R, DENSE_SAMPLES)[0]
+            if found > 1 + DENSE_TOLERANCE:
+                factor *= found if np.isfinite(found) else 1.0
+                after = before / factor ** np.arange(1, 4)
+            names.append("torque")
+            before = np.append(before, torque_before)
+            after = np.append(after, self.torque.ratio(T * factor, R, DENSE_SAMPLES))
+        T = T * factor
         feasible = bool(bspline.is_time_monotone(T)[0] and np.all(after <= 1 + DENSE_TOLERANCE))
         return T, {"samples": DENSE_SAMPLES, "ratios_before_rescale": dict(zip(names, before.tolist())),
                    "ratios": dict(zip(names, after.tolist())), "time_rescale": float(factor),
@@ -530,6 +568,9 @@ class PenaltyFitness:
         within = monotone
         if self.options.time_scaling:  # every individual onto the limits: no penalty can apply
             factor = self.scale_factors(ratios)
+            if self.torque is not None:  # then slower still where the torques need it
+                with np.errstate(invalid="ignore", over="ignore"):
+                    factor = factor * np.maximum(1.0, self.torque.factors(T * factor[:, None], R, self.options.samples))
             T, durations = T * factor[:, None], durations * factor
             with np.errstate(invalid="ignore"):
                 ratios = ratios / factor ** np.arange(1, 4)[:, None]

@@ -95,7 +95,8 @@ def torque_scale(problem: Problem, trajectory) -> tuple[float, str]:
     gravity = dynamics(q, None, None)
     factor = float(torque_time_scale(gravity, dynamics(q, qd, qdd, gravity=False), problem.torque))
     if not np.isfinite(factor):
-        return None, gravity_violation(gravity, problem.torque, t)
+        ratio = np.max(np.abs(gravity) / problem.torque, axis=1)
+        return None, gravity_violation(gravity, problem.torque, f" at t = {t[np.argmax(ratio)]:.4f} s")
     return max(1.0, factor * (1.0 + _TORQUE_SLACK)), ""
 
 
