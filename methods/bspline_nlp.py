@@ -6,14 +6,17 @@ points are ratios of the way from start to goal (shared by every joint, or per j
 ``per_joint``), and the positive increments of its time control points. The NLP minimises the
 duration subject to the velocity, acceleration and jerk limits (times ``1 - margin``) at
 ``samples`` u per segment, both sides of every knot included, and the joint range
-(:mod:`methods.nlp_formulation`, a tuple of constraint blocks).
+(:mod:`methods.nlp_formulation`, a tuple of constraint blocks), and where the problem has torque
+limits the torques at the same samples (:mod:`methods.nlp_torque`, the CasADi form of the
+problem's inverse dynamics).
 
 It solves in two phases from a uniform guess (a common time step, then every increment free,
 started from the tilted phase-1 optimum scaled back onto the limits), or from the GA's solution
 of the same seed with ``init="ga"``. Each phase runs the SQP or IPOPT (:mod:`methods.nlp_solvers`)
 as ``solver`` says; ``"auto"`` runs the SQP and IPOPT where the SQP fails. The CasADi problem is
-built once per shape (dof, segments, samples, per_joint) and cached, each solver on first use;
-the problem data are its parameters. The same problem and options give the same result
+built once per shape (dof, segments, samples, per_joint, and the dynamics of robot and payload
+where torque limits apply) and cached, each solver on first use; the problem data are its
+parameters. The same problem and options give the same result
 whatever was planned before.
 
 Usage: ``BsplineNlpPlanner(segments=10).plan(problem)``; every option is a field of
@@ -35,9 +38,11 @@ from methods.bspline_ga import SEGMENTS as GA_SEGMENTS
 from methods.bspline_ga import BSplineGAPlanner
 from methods.options import build_options
 from methods.plan import Plan, PlanStatus
-from methods.nlp_formulation import MIN_INCREMENT_S, Formulation, NlpShape
+from methods.nlp_formulation import BLOCKS, MIN_INCREMENT_S, Formulation, NlpShape
 from methods.nlp_solvers import IpoptSolver, Solution, SqpSolver
+from methods.nlp_torque import torque_limits
 from methods.problem import Problem
+from methods.torque_scaling import PopulationTorque, rest_violation
 
 #: relative tilt of the phase-1 time law before phase 2 (first increment -tilt, last +tilt), per
 #: solver (docs/methods.md: the SQP's basin depends on it, IPOPT's hardly)
@@ -52,6 +57,9 @@ _GUESS_SLACK = 1.05
 
 #: phase 2 starts this factor slower than the sampled limits allow (strictly inside them)
 _START_SLACK = 1.0001
+
+#: u samples per segment of the solution's torque re-check (the torques are imposed at ``samples``)
+TORQUE_CHECK_SAMPLES = 256
 
 #: IPOPT settings of phase 2: start at the given point and multipliers, with a small barrier
 _WARM_START = {"ipopt.warm_start_init_point": "yes", "ipopt.mu_init": 1e-5,
@@ -76,11 +84,15 @@ class BsplineNlpOptions:
     per_joint : every joint gets its own ratios (a free path per joint) instead of one shared ratio
         per control point (the straight joint line)
     samples : u values per segment where the limits are imposed, both ends included; at least 2
+    torque_samples : u values per segment where torque limits are imposed (problems with torque
+        limits only; both ends included, a knot once); at least 2. The default 8 is the GA's grid;
+        the solution's torques are re-checked at 256 and the time law slowed onto a limit they
+        exceed (docs/methods.md#torque-limits)
     margin : the limits are imposed as (1 - margin) x limit at the samples; 0 <= margin < 1
     init : "uniform" (deterministic, the two phases of docs/methods.md) or "ga" (start from the
         ``bspline-ga`` solution for the same seed, with the same margin; 7 segments)
     solver : "auto" (the SQP and IPOPT for a phase where it fails, up to :data:`SQP_MAX_SEGMENTS`
-        segments; IPOPT beyond), "sqp" or "ipopt"
+        segments; IPOPT beyond, and IPOPT alone under torque limits), "sqp" or "ipopt"
     ga_population, ga_generations : the GA's budget for ``init="ga"``
     tolerance : the solvers' tolerance (IPOPT's ``tol``, the SQP's ``tol_pr`` and ``tol_du``)
     max_iter : iterations per phase and solver
@@ -89,6 +101,7 @@ class BsplineNlpOptions:
     segments: int = 7
     per_joint: bool = False
     samples: int = 16
+    torque_samples: int = 8
     margin: float = 1e-3
     init: Literal["uniform", "ga"] = "uniform"
     solver: Literal["auto", "sqp", "ipopt"] = "auto"
@@ -104,15 +117,17 @@ class _Solvers:
     Attributes
     ----------
     formulation : Formulation
-    constraints : casadi.Function (x, p) -> g, to scale a start onto the limits
+    constraints : casadi.Function (x, p) -> (g, the static part of the rows that have one), to
+        scale a start onto the limits
     build_time_s : total time spent building so far, s
     """
 
-    def __init__(self, shape: NlpShape, tolerance: float, max_iter: int):
+    def __init__(self, shape: NlpShape, tolerance: float, max_iter: int, dynamics=None, torque_samples: int = 0):
         start = time.perf_counter()
-        self.formulation = Formulation.build(shape)
+        blocks = BLOCKS if dynamics is None else (*BLOCKS, torque_limits(dynamics, torque_samples))
+        self.formulation = Formulation.build(shape, blocks)
         self.constraints = casadi.Function("bspline_nlp_g", [self.formulation.x, self.formulation.p],
-                                           [self.formulation.g])
+                                           [self.formulation.g, self.formulation.static])
         self._tolerance, self._max_iter = tolerance, max_iter
         self._built: dict[tuple[str, str], IpoptSolver | SqpSolver] = {}
         self.build_time_s = time.perf_counter() - start
@@ -136,7 +151,7 @@ class _Solvers:
         return built, True
 
 
-#: (shape, tolerance, max_iter) -> the solvers built for it
+#: (shape, tolerance, max_iter, the dynamics' key or None) -> the solvers built for it
 _CACHE: dict[tuple, _Solvers] = {}
 
 
@@ -166,6 +181,7 @@ class BsplineNlpPlanner:
         self.options = build_options(BsplineNlpOptions, options)
         o = self.options
         for name, value, least in (("segments", o.segments, 4), ("samples", o.samples, 2),
+                                   ("torque_samples", o.torque_samples, 2),
                                    ("ga_population", o.ga_population, 2), ("ga_generations", o.ga_generations, 1),
                                    ("max_iter", o.max_iter, 1)):
             if value < least:
@@ -185,10 +201,13 @@ class BsplineNlpPlanner:
         start = time.perf_counter()
         o = self.options
         shape = NlpShape(problem.dof, o.segments, o.samples, o.per_joint)
-        key = (shape, o.tolerance, o.max_iter)
+        dynamics = None if problem.torque is None else problem.inverse_dynamics()
+        if dynamics is not None and (message := rest_violation(problem)):
+            return Plan(None, time.perf_counter() - start, PlanStatus.FAILED, {}, message)
+        key = (shape, o.tolerance, o.max_iter, None if dynamics is None else (dynamics.key, o.torque_samples))
         fresh_shape = key not in _CACHE
         if fresh_shape:
-            _CACHE[key] = _Solvers(shape, o.tolerance, o.max_iter)
+            _CACHE[key] = _Solvers(shape, o.tolerance, o.max_iter, dynamics, o.torque_samples)
         run = _Run(_CACHE[key], problem, o, built_now=fresh_shape)
         if o.init == "ga":
             start_point = self._ga_start(problem, shape, seed, run.stats)
@@ -203,6 +222,8 @@ class BsplineNlpPlanner:
         stats.update(solver=solution.solver, status=solution.status)
         T, Q = _control_points(problem, shape, solution.x)
         T, stats["exact_check"] = _onto_exact_limits(problem, T, Q)
+        if problem.torque is not None:
+            T, stats["torque_check"] = _onto_torque_limits(problem, T, Q)
         trajectory = bspline.ParametricBSplineTrajectory(T, Q)
         stats["duration_s"] = trajectory.duration
         return Plan(trajectory, time.perf_counter() - start, PlanStatus.OK, stats)
@@ -235,10 +256,11 @@ class _Run:
         return self.stats
 
     def order(self) -> tuple[str, ...]:
-        """The solvers each phase tries, in order, until one succeeds."""
+        """The solvers each phase tries, in order, until one succeeds (``auto``: IPOPT alone under
+        torque limits, where the SQP failed or found worse optima; docs/methods.md#torque-limits)."""
         o = self.options
         if o.solver == "auto":
-            return ("sqp", "ipopt") if o.segments <= SQP_MAX_SEGMENTS else ("ipopt",)
+            return ("sqp", "ipopt") if o.segments <= SQP_MAX_SEGMENTS and self.problem.torque is None else ("ipopt",)
         return (o.solver,)
 
     def phase(self, phase: str, start) -> tuple[Solution, str]:
@@ -291,9 +313,10 @@ class _Run:
         return start
 
     def _time_scale(self, x: np.ndarray) -> float:
-        """The factor on the increments of ``x`` that puts its sampled kinematic rows on the limits."""
-        g = np.asarray(self.solvers.constraints(x, self.parameters)).ravel()
-        return self.solvers.formulation.time_scale(g, self.options.margin)
+        """The factor on the increments of ``x`` that puts its sampled kinematic (and torque) rows
+        on the limits."""
+        g, static = (np.asarray(value).ravel() for value in self.solvers.constraints(x, self.parameters))
+        return self.solvers.formulation.time_scale(g, self.options.margin, static)
 
 
 def _onto_exact_limits(problem: Problem, T: np.ndarray, Q: np.ndarray) -> tuple[np.ndarray, dict]:
@@ -310,6 +333,23 @@ def _onto_exact_limits(problem: Problem, T: np.ndarray, Q: np.ndarray) -> tuple[
     ratios = [float(np.max(m[0] / limit)) for m, limit in zip(maxima, (problem.velocity, problem.acceleration, problem.jerk))]
     factor = max(1.0, ratios[0], np.sqrt(ratios[1]), np.cbrt(ratios[2]))
     return T * factor, {"ratios": dict(zip(("velocity", "acceleration", "jerk"), ratios)), "time_rescale": factor}
+
+
+def _onto_torque_limits(problem: Problem, T: np.ndarray, Q: np.ndarray) -> tuple[np.ndarray, dict]:
+    """The solution's torques re-measured at :data:`TORQUE_CHECK_SAMPLES` u per segment; where they
+    exceed a limit between the samples, T is slowed down just onto it (closed form,
+    :mod:`methods.torque_scaling`).
+
+    Returns
+    -------
+    T : (n,) s ;  check : dict, JSON-ready: ``samples``, ``ratio`` (largest |tau| / limit before
+        any rescale) and ``time_rescale`` (1 when none was needed)
+    """
+    torque = PopulationTorque(problem, 0.0, ratios=False)
+    ratio = float(torque.ratio(T[None], Q[None], TORQUE_CHECK_SAMPLES)[0])
+    factor = float(torque.factors(T[None], Q[None], TORQUE_CHECK_SAMPLES)[0]) if ratio > 1.0 else 1.0
+    factor = max(1.0, factor) if np.isfinite(factor) else 1.0
+    return T * factor, {"samples": TORQUE_CHECK_SAMPLES, "ratio": ratio, "time_rescale": factor}
 
 
 def _tilt(count: int, tilt: float) -> np.ndarray:

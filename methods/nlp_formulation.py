@@ -25,6 +25,7 @@ import numpy as np
 
 from methods import bspline
 from methods.problem import Problem
+from methods.torque_scaling import torque_time_scale
 
 #: lower bound of every time-control-point increment, s (keeps dt/du > 0 strictly)
 MIN_INCREMENT_S = 1e-3
@@ -118,6 +119,10 @@ class SegmentExpressions:
     time: list
     ratio: casadi.SX
 
+    def position(self, u: float):
+        """The ratio at ``u``: SX (1, ratio_columns)."""
+        return bspline.power_derivatives(self.ratio, u)[0]
+
     def derivatives(self, u: float):
         """Velocity, acceleration, jerk at ``u`` in ratio units (per unit of q_goal - q_start):
         each SX (1, ratio_columns)."""
@@ -140,6 +145,8 @@ class ConstraintBlock:
         (a torque row: gravity does not scale with time)
     parameters : SX (extra,), problem data only this block needs (default none)
     values : problem -> (extra,) the values of ``parameters``
+    static_rows : SX (m,) or None: for rows that are a part fixed under time scaling plus a part
+        that scales as 1/c^2 (torque: gravity plus the inertial torque), the fixed part
     """
 
     name: str
@@ -148,6 +155,7 @@ class ConstraintBlock:
     time_orders: np.ndarray | None = None
     parameters: casadi.SX = field(default_factory=lambda: casadi.SX(0, 1))
     values: Callable[[Problem], np.ndarray] = lambda problem: np.zeros(0)
+    static_rows: casadi.SX | None = None
 
 
 def sample_points(shape: NlpShape) -> list[list[tuple[float, tuple[int, ...]]]]:
@@ -262,15 +270,27 @@ class Formulation:
                 "ubx": np.full(shape.variables, np.inf),
                 "lbg": np.concatenate(lower), "ubg": np.concatenate(upper)}
 
-    def time_scale(self, g: np.ndarray, margin: float) -> float:
-        """The factor c on every increment that puts the time-scalable rows (``time_orders``) of
-        ``g`` (evaluated at some x) exactly on their limit (1 - margin): c = max_k (|g_k| /
-        (1 - margin))^(1 / order_k). Rows of other blocks are left out."""
-        start, factor = 0, 0.0
+    @property
+    def static(self) -> casadi.SX:
+        """The blocks' ``static_rows``, stacked in block order (empty when none has them)."""
+        return casadi.vertcat(casadi.SX(0, 1), *(b.static_rows for b in self.blocks if b.static_rows is not None))
+
+    def time_scale(self, g: np.ndarray, margin: float, static: np.ndarray | None = None) -> float:
+        """The factor c on every increment that puts the time-scalable rows of ``g`` (evaluated at
+        some x) exactly on their limit (1 - margin): c = max_k (|g_k| / (1 - margin))^(1 /
+        order_k) over the rows with ``time_orders``, and for blocks with ``static_rows`` (their
+        values at x in ``static``, stacked as :attr:`static`) the closed form of
+        :func:`methods.torque_scaling.torque_time_scale`. Rows of other blocks are left out."""
+        start, stacked, factor = 0, 0, 0.0
         for block in self.blocks:
             count = block.rows.shape[0]
             if block.time_orders is not None and count:
                 part = np.abs(g[start:start + count]) / (1.0 - margin)
                 factor = max(factor, float(np.max(part ** (1.0 / block.time_orders))))
+            if block.static_rows is not None and count and static is not None:
+                fixed = static[stacked:stacked + count, None]
+                factor = max(factor, float(torque_time_scale(fixed, g[start:start + count, None] - fixed,
+                                                             np.array([1.0 - margin]))))
+                stacked += count
             start += count
         return factor if np.isfinite(factor) and factor > 0 else 1.0
