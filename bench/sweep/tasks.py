@@ -47,7 +47,7 @@ DYNAMICS_SCALE = 10.0
 DYNAMICS_PAYLOAD = {"mass": 5.0, "com": [0.0, 0.0, 0.1], "inertia": [0.01, 0.01, 0.01, 0.0, 0.0, 0.0]}
 #: the generator seed of the dynamics suite's candidates, how many are drawn, seeds per stochastic method
 DYNAMICS_SUITE_SEED = 20250111
-DYNAMICS_SUITE_CANDIDATES = 40
+DYNAMICS_SUITE_CANDIDATES = 60
 DYNAMICS_SUITE_SEEDS = 10
 #: a candidate is kept when the straight-line family is at least this much slower with torque limits
 DYNAMICS_MIN_SLOWDOWN = 0.03
@@ -83,9 +83,10 @@ per_joint = true
 name = "bspline-ga"             # the paper's GA on the straight line
 
 [[methods]]
-name = "bspline-ga"             # the GA searching the path
-label = "bspline-ga-per-joint"
+name = "bspline-ga"             # the GA searching the path: a shared shape and each joint's deviation
+label = "bspline-ga-per-joint"  # from it within +-0.05 (docs/methods.md#the-path-per-joint)
 per_joint = true
+joint_deviation = 0.05
 
 [[methods]]
 name = "toppra"                 # the velocity / acceleration / torque optimum on the straight line (no jerk)

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import re
 import sys
 import tomllib
 from pathlib import Path
@@ -13,7 +14,8 @@ import methods
 import robots
 from bench.errors import InputError
 from bench.sweep.suite import SUITES_DIR, bundled_suites, load_suite, parse_suite
-from bench.sweep.tasks import MARGIN_RAD, MIN_MOVE_RAD, RANDOM_SUITE_TASKS, random_suite_text
+from bench.sweep.tasks import (DYNAMICS_SUITE_CANDIDATES, DYNAMICS_SUITE_SEED, MARGIN_RAD, MIN_MOVE_RAD,
+                               RANDOM_SUITE_TASKS, draw_tasks, dynamics_suite_text, random_suite_text)
 
 from harness_helpers import PAPER_SUITE, TOY_REGISTRY
 from robots.transforms import rpy_of
@@ -242,6 +244,43 @@ def test_bundled_suites_name_only_registered_methods_and_load(name):
 
 def test_random_suite_is_the_committed_draw():
     assert (SUITES_DIR / "random.toml").read_text(encoding="utf-8") == random_suite_text()
+
+
+def test_dynamics_suite_is_the_filtered_draw_of_the_generator():
+    """The committed file is the generator's text when the filter's figures are the ones it
+    records (replayed from its comments; a rejected candidate replayed as not slowed), so the
+    draw, the rule (>= 3 %), the limits, the payload and the methods are as generated; the
+    figures themselves come from planning (python -m bench.sweep.tasks dynamics)."""
+    text = (SUITES_DIR / "dynamics.toml").read_text(encoding="utf-8")
+    recorded = {}
+    for name, without, with_torque in re.findall(
+            r'name = "([^"]+)"\n# filter: straight line ([0-9.]+) s without torque limits, ([0-9.]+) s', text):
+        recorded[name] = (float(without), float(with_torque))
+    q_start, q_goal = draw_tasks(robots.load("aubo_i5"), DYNAMICS_SUITE_CANDIDATES, DYNAMICS_SUITE_SEED)
+    by_start = {tuple(np.round(start, 6)): name for name, start in
+                ((task.name, task.q_start) for task in load_suite("dynamics").tasks)}
+
+    def replay(robot, start, goal):
+        name = "table4" if np.allclose(start, [0.5236, 0.0, 2.0944, 1.0472, 1.5708, 1.0472]) else \
+            by_start.get(tuple(np.round(start, 6)))
+        return recorded.get(name, (1.0, 1.0))
+
+    def without_percentages(suite_text: str) -> str:  # recomputed from the rounded durations they differ
+        return re.sub(r" \([+-][0-9.]+ %\)", "", suite_text)
+
+    assert without_percentages(text) == without_percentages(dynamics_suite_text(replay))
+    suite = load_suite("dynamics")
+    assert len(suite.tasks) >= 12 and suite.tasks[0].name == "table4" and suite.seeds == 10
+    for task in suite.tasks[1:]:
+        without, with_torque = recorded[task.name]
+        assert with_torque >= 1.03 * without
+    robot = robots.load("aubo_i5")
+    for task in suite.tasks:
+        assert task.torque == tuple(robot.limits.torque) and task.payload["mass"] == 5.0
+        assert task.acceleration == tuple(10 * robot.limits.acceleration) and task.velocity == tuple(robot.limits.velocity)
+    labels = {m.label for m in suite.methods}
+    assert {"bspline-nlp-10seg", "bspline-nlp-10seg-per-joint", "bspline-nlp-per-joint", "bspline-ga",
+            "bspline-ga-per-joint", "toppra", "drake-kto", "ruckig", "ruckig-torque-scaled"} <= labels
 
 
 def test_random_suite_tasks_are_inside_the_range_and_move_every_joint():
