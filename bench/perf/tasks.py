@@ -54,5 +54,8 @@ class PerfTask:
 #: the paper's task (sec. 6.2, Table 4): what ``trajbench perf`` times
 PAPER_TASK = PerfTask("paper", "table4")
 
+#: the dynamics suite's paper task: torque limits and a payload (the torque-aware code paths)
+DYNAMICS_TASK = PerfTask("dynamics", "table4")
+
 #: the tasks ``trajbench perf --against`` times every method on, in this order
-GATE_TASKS: tuple[PerfTask, ...] = (PAPER_TASK,)
+GATE_TASKS: tuple[PerfTask, ...] = (PAPER_TASK, DYNAMICS_TASK)

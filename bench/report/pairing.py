@@ -74,17 +74,22 @@ def per_seed_excess(ga_runs: list[dict], nlp_runs: list[dict]) -> list[tuple[str
     return pairs
 
 
+#: options that only shape a free path (``per_joint`` and how the GA encodes it): twins may differ in them
+_PATH_OPTIONS = {"per_joint", "joint_deviation"}
+
+
 def straight_twin(results: ResultSet, label: str) -> str | None:
     """The straight-line twin of the free-path config ``label`` (``per_joint`` true): the first
     config of the same method with ``per_joint`` false and every other option equal (defaults
-    resolved); None when ``label`` is no free-path config or has no twin."""
+    resolved; :data:`_PATH_OPTIONS` aside); None when ``label`` is no free-path config or has
+    no twin."""
     if option(results, label, "per_joint") is not True:
         return None
     name = results.method_name(label)
     for other in results.methods:
         if other == label or results.method_name(other) != name or option(results, other, "per_joint") is not False:
             continue
-        keys = (set(results.options(label)) | set(results.options(other))) - {"per_joint"}
+        keys = (set(results.options(label)) | set(results.options(other))) - _PATH_OPTIONS
         if all(_comparable(option(results, label, key)) == _comparable(option(results, other, key)) for key in keys):
             return other
     return None

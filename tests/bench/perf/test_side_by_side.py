@@ -114,8 +114,8 @@ def test_a_50_ms_sleep_is_caught_and_named_a_comment_passes(repo, tmp_path):
     assert same.returncode == 0, same.stdout + same.stderr
     result = json.loads((tmp_path / "same.json").read_text())
     assert result["regressions"] == [] and "no regression" in same.stdout
-    assert [(row["task"], row["method"]) for row in result["results"]] == [("paper/table4", "ruckig"),
-                                                                          ("paper/table4", "poly5")]
+    assert [(row["task"], row["method"]) for row in result["results"]] == [
+        (task, method) for task in ("paper/table4", "dynamics/table4") for method in ("ruckig", "poly5")]
     assert all(row["verdict"] != "regression" and row["low"] <= row["ratio"] <= row["high"]
                for row in result["results"])
 
@@ -123,9 +123,9 @@ def test_a_50_ms_sleep_is_caught_and_named_a_comment_passes(repo, tmp_path):
     slow = perf_against(repo, "HEAD~1", *FAST_METHODS, "--rounds", 5, "--repeats", 2, "--json",
                         tmp_path / "slow.json", tmp=tmp_path / "tmp")
     assert slow.returncode == 1, slow.stdout + slow.stderr
-    assert "1 regression(s)" in slow.stdout and "ruckig on paper/table4" in slow.stdout
+    assert "2 regression(s)" in slow.stdout and "ruckig on paper/table4" in slow.stdout
     result = json.loads((tmp_path / "slow.json").read_text())
-    assert result["regressions"] == ["ruckig on paper/table4"]
+    assert result["regressions"] == ["ruckig on paper/table4", "ruckig on dynamics/table4"]
     ruckig = next(row for row in result["results"] if row["method"] == "ruckig")
     assert ruckig["verdict"] == "regression" and ruckig["low"] > 1.3 and ruckig["new"]["median_s"] >= 0.05
     assert result["old"]["commit"] == git(repo, "rev-parse", "HEAD~1").strip()
