@@ -137,8 +137,8 @@ def build_parser() -> argparse.ArgumentParser:
     perf.add_argument("--json", metavar="FILE", type=Path, help="also write the figures to FILE (JSON)")
     perf.add_argument("--methods", metavar="A,B", type=_names, help="only these methods (default: all)")
     perf.add_argument("--task", metavar="SUITE/TASK",
-                      help="time each method on this task of a bundled suite instead of the paper's "
-                           "(e.g. dynamics/table4)")
+                      help="time the method configurations of a suite (bundled, or a .toml file) on one of its "
+                           "tasks instead, each under its label (e.g. dynamics/table4; --methods picks labels)")
     perf.add_argument("--robot", metavar="R1,R2", type=_names,
                       help="time each method on the first task of each robot in the robots suite instead "
                            "(e.g. aubo_i5,panda,ur5), the robots taking turns; with the time per evaluation")
@@ -259,13 +259,13 @@ def _perf(args, command: str) -> int:
         raise InputError("--rounds and --time-factor belong to --against REV")
     if args.scaling is not None:
         return _scaling(args)
-    from bench.perf.planning_time import PAPER_TASK, format_perf, perf_task, run_perf
+    from bench.perf.planning_time import format_perf, perf_task, run_perf
 
     if args.task is not None and args.robot is not None:
         raise InputError("--task and --robot choose the tasks two ways: give one of them")
     result = run_perf(methods=args.methods, repeats=10 if args.repeats is None else args.repeats,
                       warmup=1 if args.warmup is None else args.warmup, robot_names=args.robot,
-                      task=PAPER_TASK if args.task is None else perf_task(args.task))
+                      task=None if args.task is None else perf_task(args.task))
     print(format_perf(result))
     _write_json(args.json, result)
     return OK

@@ -18,6 +18,7 @@ without its torque check) is measured beside them (:mod:`bench.perf.judge_time`)
 
 from __future__ import annotations
 
+import functools
 import platform
 import statistics
 
@@ -85,16 +86,19 @@ def perf_task(text: str) -> PerfTask:
 
 
 def run_perf(methods: list[str] | None = None, repeats: int = 10, warmup: int = 1,
-             robot_names: list[str] | None = None, task: PerfTask = PAPER_TASK) -> dict:
-    """Time the planners on ``task`` (the paper's), or on one task of each robot of ``robot_names``.
+             robot_names: list[str] | None = None, task: PerfTask | None = None) -> dict:
+    """Time the planners on the paper's task, on ``task`` or on one task of each robot of
+    ``robot_names``.
 
     Parameters
     ----------
-    methods : registered method names (default: every one in ``methods.REGISTRY``)
+    methods : registered method names (default: every one in ``methods.REGISTRY``); with
+        ``task``, labels or names of its suite's method configurations (default: all of them)
     repeats : measured runs per method (and robot), >= 1
     warmup : unmeasured runs before them, >= 0
-    robot_names : None (``task``), or robots of the ``robots`` suite
-    task : the task timed without ``robot_names``
+    robot_names : None (the paper's task, or ``task``), or robots of the ``robots`` suite
+    task : a suite's task, timed with that suite's method configurations (their options), each
+        under its label
 
     Returns
     -------
@@ -103,7 +107,7 @@ def run_perf(methods: list[str] | None = None, repeats: int = 10, warmup: int = 
     outside a git checkout), ``repeats``, ``warmup``, ``calibration_s`` (median of the
     calibration workload), ``calibration`` (its runs before and after), ``machine``, ``judge``
     (:func:`bench.perf.judge_time.judge_timing` on the task; None with ``robot_names``), and
-    ``methods`` {name: figures, see :func:`measure`}; with ``robot_names`` the ``methods``
+    ``methods`` {name (a label with ``task``): figures, see :func:`measure`}; with ``robot_names`` the ``methods``
     keys are ``name@robot``, each entry has its ``robot`` and ``task``, ``task`` is None and
     ``robots`` lists them, and ``per_evaluation_ratio`` {name: {robot: {median, min}}} (time per
     evaluation / the first robot's) covers the methods that count evaluations
@@ -113,23 +117,20 @@ def run_perf(methods: list[str] | None = None, repeats: int = 10, warmup: int = 
     InputError
         for an unknown method or robot, or a repeat count out of range.
     """
-    from methods import REGISTRY
-
     for name, value, least in (("repeats", repeats, 1), ("warmup", warmup, 0)):
         if not isinstance(value, int) or isinstance(value, bool) or value < least:
             raise InputError(f"--{name}: expected an integer >= {least}, got {value!r}")
-    names = list(REGISTRY) if methods is None else list(methods)
-    unknown = [name for name in names if name not in REGISTRY]
-    if unknown:
-        raise InputError(f"unknown method(s) {', '.join(unknown)}; registered: {', '.join(REGISTRY)}")
+    planners = _planners(methods, task)
+    names = list(planners)
+    timed_task = PAPER_TASK if task is None else task
     if robot_names is None:
-        problems = {None: (task.task, task.problem())}
+        problems = {None: (timed_task.task, timed_task.problem())}
     else:
         problems = robot_problems(list(dict.fromkeys(robot_names)))
     before = calibration_times(CALIBRATION_REPEATS)
     figures = {}
     for name in names:
-        entries = measure_each(REGISTRY[name](), [problem for _, problem in problems.values()], repeats, warmup)
+        entries = measure_each(planners[name](), [problem for _, problem in problems.values()], repeats, warmup)
         for (robot, (task_name, _)), entry in zip(problems.items(), entries):
             if robot is None:
                 figures[name] = entry
@@ -144,7 +145,7 @@ def run_perf(methods: list[str] | None = None, repeats: int = 10, warmup: int = 
     result = {
         "kind": PERF_KIND,
         "format": PERF_FORMAT,
-        "task": {"suite": task.suite, "name": task.task} if robot_names is None else None,
+        "task": {"suite": timed_task.suite, "name": timed_task.task} if robot_names is None else None,
         "git_commit": commit,
         "git_dirty": dirty,
         "repeats": repeats,
@@ -160,6 +161,22 @@ def run_perf(methods: list[str] | None = None, repeats: int = 10, warmup: int = 
         result["robots"] = list(problems)
         result["per_evaluation_ratio"] = per_evaluation_ratios(figures, names, list(problems))
     return result
+
+
+def _planners(methods: list[str] | None, task: PerfTask | None) -> dict:
+    """{key: () -> a new planner}: registered methods by name (default all), or ``task``'s suite's
+    method configurations by label (``methods`` selects labels or names)."""
+    from methods import REGISTRY
+
+    if task is None:
+        names = list(REGISTRY) if methods is None else list(methods)
+        unknown = [name for name in names if name not in REGISTRY]
+        if unknown:
+            raise InputError(f"unknown method(s) {', '.join(unknown)}; registered: {', '.join(REGISTRY)}")
+        return {name: REGISTRY[name] for name in names}
+    suite = load_suite(task.suite)
+    configs = suite.select_methods(list(methods)).methods if methods else suite.methods
+    return {config.label: functools.partial(REGISTRY[config.name], **config.options) for config in configs}
 
 
 def per_evaluation_ratios(figures: dict, names: list[str], robot_names: list[str]) -> dict:

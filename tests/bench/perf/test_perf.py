@@ -57,9 +57,13 @@ def test_perf_on_a_torque_task_times_the_judge_with_and_without_its_torque_check
     suite = tmp_path / "torque.toml"
     suite.write_text('name = "torque"\nrobot = "aubo_i5"\n\n[[tasks]]\nname = "t"\n'
                      "q_start = [0.5236, 0.0, 2.0944, 1.0472, 1.5708, 1.0472]\nq_goal = [0.0, 1.5708, 0.0, -1.5708, 0.0, 0.0]\n"
-                     "torque = [133.0, 133.0, 133.0, 13.5, 13.5, 13.5]\npayload = { mass = 5.0 }\n")
-    result = run_perf(methods=["ruckig"], repeats=1, warmup=0, task=perf_task(f"{suite}/t"))
+                     "torque = [133.0, 133.0, 133.0, 13.5, 13.5, 13.5]\npayload = { mass = 5.0 }\n"
+                     '[[methods]]\nname = "ruckig"\nlabel = "ruckig-scaled"\ntorque = "scale"\n'
+                     '[[methods]]\nname = "poly5"\n')
+    result = run_perf(methods=["ruckig-scaled"], repeats=1, warmup=0, task=perf_task(f"{suite}/t"))
     assert result["task"] == {"suite": str(suite), "name": "t"}
+    assert list(result["methods"]) == ["ruckig-scaled"]  # the suite's config, by its label
+    assert result["methods"]["ruckig-scaled"]["failed"] == 0
     timing = result["judge"]
     assert timing["samples"] > 1000 and timing["judge_s"] > 0 and timing["kinematic_judge_s"] > 0
     assert timing["torque_per_sample_s"] == pytest.approx(
