@@ -543,10 +543,12 @@ class _Report:
 
     # ------------------------------------------------------------------------------ segments
     def segments(self) -> str | None:
-        """Duration vs segment count for bspline-nlp configs that differ only in ``segments``."""
+        """Duration vs segment count for bspline-nlp configs that differ only in ``segments``
+        (a curve: at least 3 segment counts; two, as in the dynamics suite's families, are
+        compared in its tables)."""
         results = self.results
         nlp = nlp_labels(results, "uniform")
-        if len({option(results, label, "segments") for label in nlp}) < 2:
+        if len({option(results, label, "segments") for label in nlp}) < 3:
             return None
         lines = ["## Duration vs number of segments", ""]
         for task in results.tasks:

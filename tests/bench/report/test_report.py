@@ -132,6 +132,13 @@ def test_ga_vs_nlp_per_seed_and_against_its_own_polish(tmp_path):
     assert "table4 s0 +1.03 %, table4 s1 +0.00 %, table4 s2 +2.78 %." in own
 
 
+def test_two_segment_counts_are_no_curve(tmp_path):
+    rows = [_hand("table4", f"nlp-{n}", 0, d, name="bspline-nlp", options={"segments": n})
+            for n, d in [(7, 3.5632), (10, 3.5019)]]
+    write_rows(tmp_path, rows)
+    assert "## Duration vs number of segments" not in render(tmp_path).read_text()
+
+
 def test_segments_section_draws_duration_vs_segments(tmp_path):
     rows = [_hand("table4", f"nlp-{n}", 0, d, name="bspline-nlp", options={"segments": n})
             for n, d in [(4, 3.70), (7, 3.5632), (20, 3.49)]]
@@ -156,7 +163,7 @@ def test_segments_section_shows_the_segment_scaling_perf_file(tmp_path):
     from bench.report.segment_cost import SEGMENT_PERF_FILE
 
     rows = [_hand("table4", f"nlp-{n}", 0, d, name="bspline-nlp", options={"segments": n})
-            for n, d in [(4, 3.70), (7, 3.5632)]]
+            for n, d in [(4, 3.70), (7, 3.5632), (10, 3.5019)]]
     write_rows(tmp_path, rows)
     assert f"--json {tmp_path}/{SEGMENT_PERF_FILE}" in render(tmp_path).read_text()
     result = run_segment_scaling(repeats=1, warmup=0, counts=(4, 5))

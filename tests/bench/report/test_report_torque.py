@@ -76,7 +76,7 @@ def test_does_the_path_matter_compares_each_free_path_with_its_twin(tmp_path):
              for s, d in enumerate([1.90, 1.95, 2.40])]
     rows += [_hand("b", "ga", 0, 3.0, name=ga, stochastic=True, bound=1.0),
              _hand("b", "ga-pj", 0, 3.3, name=ga, options={"per_joint": True}, stochastic=True, bound=1.0)]
-    rows += [_hand("a", "other-pj", 0, 1.0, name=ga, options={"per_joint": True, "samples": 8}, bound=1.0)]  # no twin
+    rows += [_hand("a", "other-pj", 0, 1.0, name=ga, options={"per_joint": True, "samples": 16}, bound=1.0)]  # no twin
     write_rows(tmp_path, rows)
     text = render(tmp_path).read_text()
     section = text.split("## Does the path matter?")[1].split("\n## ")[0]
