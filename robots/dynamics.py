@@ -185,6 +185,11 @@ class _Body:
     inertia: tuple
 
 
+#: (InverseDynamics.key, qd given, qdd given, gravity) -> the traced function: shared by every
+#: instance of the same model (the judge builds one per verdict; tracing costs ~30 ms)
+_TRACED: dict[tuple, object] = {}
+
+
 class InverseDynamics:
     """``tau(q, qd, qdd)`` of a chain with an optional payload welded to its flange.
 
@@ -212,7 +217,6 @@ class InverseDynamics:
                                 _constants(joint.origin[:3, 3]), _constants(joint.axis), float(inertial.mass),
                                 _constants(inertial.mass * com), _constants(about_origin)))
         self._bodies = tuple(bodies)
-        self._traced: dict[tuple[bool, bool, bool], object] = {}
 
     @property
     def key(self) -> tuple:
@@ -259,9 +263,10 @@ class InverseDynamics:
 
     def _function(self, velocity: bool, acceleration: bool, gravity: bool):
         """:meth:`expressions` traced into a function of the joint values (q, then qd and qdd where
-        given, then sin and cos), built on first use; a term not given is zero."""
-        key = (velocity, acceleration, gravity)
-        if key not in self._traced:
+        given, then sin and cos), built on first use for every model with these constants; a
+        term not given is zero."""
+        key = (self.key, velocity, acceleration, gravity)
+        if key not in _TRACED:
             code = _Code()
             names = {x: [f"{x}{j}" for j in range(self.dof)] for x in ("q", "qd", "qdd")}
             given = {"q": True, "qd": velocity, "qdd": acceleration}
@@ -269,8 +274,8 @@ class InverseDynamics:
             torques = self.expressions(*state, lambda x: code.assign(f"sin({x.name})", x),
                                        lambda x: code.assign(f"cos({x.name})", x), gravity)
             inputs = [name for x in names if given[x] for name in names[x]]
-            self._traced[key] = code.function(inputs, torques)
-        return self._traced[key]
+            _TRACED[key] = code.function(inputs, torques)
+        return _TRACED[key]
 
     def expressions(self, q, qd, qdd, sin, cos, gravity: bool = True) -> list:
         """The recursion on any backend: one torque per joint.
