@@ -51,13 +51,16 @@ def test_rnea_agrees_with_drake(name, payload):
 
 
 @pytest.mark.parametrize("name", ROBOTS)
-def test_casadi_rnea_is_the_numpy_one(name):
+def test_casadi_rnea_agrees_with_drake_and_numpy(name):
+    """The NLP's torque rows are this CasADi form: checked against Drake directly."""
     robot = robots.load(name)
     dynamics = InverseDynamics(robot.chain, LOPSIDED)
     function = dynamics.casadi_function()
     q, qd, qdd = _states(robot, 10, seed=4)
     symbolic = np.array([np.asarray(function(*state)).ravel() for state in zip(q, qd, qdd)])
+    np.testing.assert_allclose(symbolic, _drake_torques(robot, LOPSIDED, q, qd, qdd), rtol=0, atol=1e-9)
     np.testing.assert_allclose(symbolic, dynamics(q, qd, qdd), rtol=0, atol=1e-9)
+    np.testing.assert_allclose(dynamics.at(q[0], qd[0], qdd[0]), symbolic[0], rtol=0, atol=1e-9)
 
 
 def test_the_parts_add_up_and_a_payload_adds_its_weight():
