@@ -117,8 +117,6 @@ class _Solvers:
     Attributes
     ----------
     formulation : Formulation
-    constraints : casadi.Function (x, p) -> (g, the static part of the rows that have one), to
-        scale a start onto the limits
     build_time_s : total time spent building so far, s
     """
 
@@ -126,11 +124,25 @@ class _Solvers:
         start = time.perf_counter()
         blocks = BLOCKS if dynamics is None else (*BLOCKS, torque_limits(dynamics, torque_samples))
         self.formulation = Formulation.build(shape, blocks)
-        self.constraints = casadi.Function("bspline_nlp_g", [self.formulation.x, self.formulation.p],
-                                           [self.formulation.g, self.formulation.static])
+        constraints = casadi.Function("bspline_nlp_g", [self.formulation.x, self.formulation.p],
+                                      [self.formulation.g, self.formulation.static])
+        # evaluated through a buffer: 25 us a call instead of 150 us through DM conversions
+        self._buffer, self._evaluate = constraints.buffer()
+        self._rows = (np.zeros(constraints.size1_out(0)), np.zeros(constraints.size1_out(1)))
         self._tolerance, self._max_iter = tolerance, max_iter
         self._built: dict[tuple[str, str], IpoptSolver | SqpSolver] = {}
         self.build_time_s = time.perf_counter() - start
+
+    def constraints(self, x: np.ndarray, p: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """g at (x, p) and the static part of the rows that have one (to scale a start onto the
+        limits): new arrays (m,) and (static rows,)."""
+        x, p = np.ascontiguousarray(x, dtype=float), np.ascontiguousarray(p, dtype=float)
+        self._buffer.set_arg(0, memoryview(x))
+        self._buffer.set_arg(1, memoryview(p))
+        for k, out in enumerate(self._rows):
+            self._buffer.set_res(k, memoryview(out))
+        self._evaluate()
+        return self._rows[0].copy(), self._rows[1].copy()
 
     def get(self, solver: str, phase: str) -> tuple[IpoptSolver | SqpSolver, bool]:
         """The ``solver`` ("sqp" or "ipopt") of ``phase`` ("common_time" or "free_time"), and
@@ -315,7 +327,7 @@ class _Run:
     def _time_scale(self, x: np.ndarray) -> float:
         """The factor on the increments of ``x`` that puts its sampled kinematic (and torque) rows
         on the limits."""
-        g, static = (np.asarray(value).ravel() for value in self.solvers.constraints(x, self.parameters))
+        g, static = self.solvers.constraints(x, self.parameters)
         return self.solvers.formulation.time_scale(g, self.options.margin, static)
 
 
