@@ -33,8 +33,6 @@ from methods import bspline
 SAMPLES = 8
 #: Newton steps from the grid's largest sample to the critical point
 NEWTON_STEPS = 3
-#: the power of 1/t' in V, A, J
-_POWERS = (1, 3, 5)
 
 
 @functools.lru_cache(maxsize=None)
@@ -115,11 +113,15 @@ def population_maxima(T, R, samples: int = SAMPLES):
         u = grid[sampled.argmax(axis=0), 2]
         slope = critical[:-1] * np.arange(4.0, 0.0, -1.0)[:, None]
         for _ in range(NEWTON_STEPS):
-            u = np.clip(u - _horner(critical, u) / _horner(slope, u), 0.0, 1.0)
-        value = np.abs(_horner(numerators, u)) / _horner(np.tile(t1, 3), u) ** np.repeat(_POWERS, count)
+            u = np.minimum(np.maximum(u - _horner(critical, u) / _horner(slope, u), 0.0), 1.0)
+        by_quantity = u.reshape(3, count)
+        denominator = (t1[0] * by_quantity + t1[1]) * by_quantity + t1[2]  # t' at u, then t'^(1, 3, 5)
+        square = denominator * denominator
+        denominator[1] *= square[1]
+        denominator[2] *= square[2] * square[2]
+        value = np.abs(_horner(numerators, u)) / denominator.reshape(-1)
     exact = np.fmax(sampled.max(axis=0), value).reshape(3, segments, pop, columns).max(axis=1)  # NaN steps drop out
-    valid = bspline.is_time_monotone(T)[:, None]
-    return tuple(np.where(valid, m, np.inf) for m in exact)
+    return tuple(np.where(bspline.is_time_monotone(T)[None, :, None], exact, np.inf))
 
 
 def _odd_powers(x: np.ndarray) -> np.ndarray:
