@@ -74,6 +74,23 @@ def minimum_durations(problem: Problem) -> np.ndarray:
     return np.where(d >= v * ramp, cruise, np.where(peak * j >= a * a, accelerating, short))
 
 
+def jerk_phase_durations(problem: Problem) -> np.ndarray:
+    """The duration of one jerk phase (the time from zero to peak acceleration) of each joint's
+    own time-optimal rest-to-rest profile (:func:`minimum_durations`), closed form.
+
+    Returns
+    -------
+    (dof,) s
+    """
+    d = np.abs(problem.displacement)
+    v, a, j = problem.velocity, problem.acceleration, problem.jerk
+    reaches_a_before_v = v * j >= a * a
+    ramp = np.where(reaches_a_before_v, v / a + a / j, 2 * np.sqrt(v / j))
+    cruise_phase = np.where(reaches_a_before_v, a / j, np.sqrt(v / j))
+    peak = a / 2 * (np.sqrt((a / j) ** 2 + 4 * d / a) - a / j)
+    return np.where(d >= v * ramp, cruise_phase, np.where(peak * j >= a * a, a / j, np.cbrt(d / (2 * j))))
+
+
 @functools.lru_cache(maxsize=None)
 def third_difference_map() -> tuple[np.ndarray, np.ndarray]:
     """Interior ratios from shape genes: ``interior = offset + genes @ matrix.T``.
@@ -297,9 +314,11 @@ class BSplineGAOptions(BSplineSearchOptions):
     """Options of ``bspline-ga``: the shared ones, ``shape_range``, ``per_joint`` and
     ``joint_deviation`` (with ``per_joint``: None searches every joint's shape genes
     independently; a number d searches one shared shape plus each joint's deviation from it,
-    on [-d, d]; docs/methods.md#the-path-per-joint)."""
+    on [-d, d]; docs/methods.md#the-path-per-joint) and ``derived_band`` (widen ``time_range``
+    where the problem's per-joint optimum has short jerk phases: :func:`time_genes_range`)."""
 
     time_range: tuple[float, float] = (0.95, 1.05)
+    derived_band: bool = True
     shape_range: float = 0.2
     per_joint: bool = False
     joint_deviation: float | None = None
@@ -357,25 +376,31 @@ class BSplineGAPlanner:
         return ClampedLayout(ThirdDifferenceShape(columns, self.options.shape_range, self.options.joint_deviation),
                              time_range)
 
+    def refusal(self, problem: Problem) -> str:
+        """Why no plan is attempted, "" when one is: under torque limits with time scaling, gravity
+        alone breaking a torque limit at rest (no time scale can help; :func:`rest_violation`)."""
+        if problem.torque is not None and self.options.time_scaling:
+            return rest_violation(problem)
+        return ""
+
+    def search_space(self, problem: Problem, rng: np.random.Generator):
+        """The genome layout (its box: ``layout.low``, ``layout.high``) and the fitness that this
+        planner's options give ``problem``: what any optimiser over these decoded genes searches
+        (``bspline-cmaes``, ``bspline-de`` use bspline-ga's)."""
+        derived = getattr(self.options, "derived_band", False)
+        layout = self.layout(problem, time_genes_range(problem, self.options.time_range, derived), rng)
+        return layout, PenaltyFitness(problem, layout, self.options)
+
     def plan(self, problem: Problem, seed: int = 0) -> Plan:
         start = time.perf_counter()
-        options = self.options
         if problem.is_stationary:
             return stationary_plan(problem, start)
-        if problem.torque is not None and options.time_scaling and (message := rest_violation(problem)):
+        if message := self.refusal(problem):
             return Plan(None, time.perf_counter() - start, PlanStatus.FAILED, {}, message)
-        nominal = float(np.max(minimum_durations(problem))) / SEGMENTS
         rng = np.random.default_rng(seed)
-        layout = self.layout(problem, (options.time_range[0] * nominal, options.time_range[1] * nominal), rng)
-        fitness = PenaltyFitness(problem, layout, options)
+        layout, fitness = self.search_space(problem, rng)
         result = ga.run(fitness, layout.low, layout.high, self.settings, rng)
         found_feasible = result.best_feasible_values is not None
-        winner = result.best_feasible_values if found_feasible else result.best_values
-        chosen = fitness.evaluate(winner[None])
-        T, dense_check = fitness.dense_check(chosen.T, chosen.R)
-        R = chosen.R
-        feasible = dense_check["feasible"]
-        trajectory = bspline.ParametricBSplineTrajectory(T[0], problem.q_start + R[0] * problem.displacement)
         stats = {
             "history": {"best_fitness": result.history_fitness.tolist(),
                         "best_duration_s": fitness.evaluate(result.history_values).durations.tolist(),
@@ -384,17 +409,61 @@ class BSplineGAPlanner:
             # the GA's own clock at each generation's end: a timing, so outside the reproducible history
             "generation_clock_s": np.round(result.history_elapsed_s, 6).tolist(),
             "evaluations": result.evaluations,
-            "genome": layout.describe(winner),
-            "time_scale": float(PenaltyFitness.durations(T)[0]
-                                / PenaltyFitness.durations(layout.control_points(winner[None])[0])[0]),
             "fitness": result.best_feasible_fitness if found_feasible else result.best_fitness,
-            "feasible_by_own_check": feasible,
-            "dense_check": dense_check,
-            "decoding_ranges": {"low": layout.low.tolist(), "high": layout.high.tolist()},
         }
-        message = ("" if feasible else "the returned individual exceeds the limits by the method's own dense check"
-                   if found_feasible else "no individual met the limits by the method's own check; returning the fittest")
-        return Plan(trajectory, time.perf_counter() - start, PlanStatus.OK, stats, message)
+        winner = result.best_feasible_values if found_feasible else result.best_values
+        return family_plan(problem, fitness, winner, found_feasible, stats, start)
+
+
+def time_genes_range(problem: Problem, time_range, derived: bool = False) -> tuple[float, float]:
+    """The decoding range of every time gene, s: ``time_range`` x h, h = D*/7 with D* the slowest
+    joint's own minimum duration (:func:`minimum_durations`).
+
+    With ``derived`` the range is widened to contain [1/w, w] x h, w = sqrt(h / t_j), t_j the
+    jerk phase of that joint's own optimum (:func:`jerk_phase_durations`): the band's
+    longest / shortest increment is then at least h / t_j, so segments as short as the optimum's
+    jerk phases fit beside nominal ones (docs/methods.md: why, and what it changes)."""
+    durations = minimum_durations(problem)
+    slowest = int(np.argmax(durations))
+    nominal = float(durations[slowest]) / SEGMENTS
+    low, high = time_range
+    if derived:
+        width = float(np.sqrt(nominal / jerk_phase_durations(problem)[slowest]))
+        low, high = min(low, 1 / width), max(high, width)
+    return low * nominal, high * nominal
+
+
+def family_plan(problem: Problem, fitness: "PenaltyFitness", winner: np.ndarray, found_feasible: bool,
+                stats: dict, started: float) -> Plan:
+    """The plan of an optimiser's winner: decoded, measured and time-scaled by ``fitness``, re-measured
+    densely (:meth:`PenaltyFitness.dense_check`) and rebuilt as the B-spline trajectory; shared by
+    every optimiser over these genes (GA, CMA-ES, DE).
+
+    Parameters
+    ----------
+    winner : (genes,) decoded genes
+    found_feasible : whether the optimiser's own check accepted ``winner``
+    stats : the optimiser's own figures (``history``, ``evaluations`` ...), JSON-ready; extended
+        with ``genome``, ``time_scale``, ``feasible_by_own_check``, ``dense_check`` and
+        ``decoding_ranges``
+    started : ``time.perf_counter()`` when ``plan`` began
+    """
+    layout = fitness.layout
+    chosen = fitness.evaluate(winner[None])
+    T, dense_check = fitness.dense_check(chosen.T, chosen.R)
+    feasible = dense_check["feasible"]
+    trajectory = bspline.ParametricBSplineTrajectory(T[0], problem.q_start + chosen.R[0] * problem.displacement)
+    stats.update({
+        "genome": layout.describe(winner),
+        "time_scale": float(PenaltyFitness.durations(T)[0]
+                            / PenaltyFitness.durations(layout.control_points(winner[None])[0])[0]),
+        "feasible_by_own_check": feasible,
+        "dense_check": dense_check,
+        "decoding_ranges": {"low": layout.low.tolist(), "high": layout.high.tolist()},
+    })
+    message = ("" if feasible else "the returned individual exceeds the limits by the method's own dense check"
+               if found_feasible else "no individual met the limits by the method's own check; returning the fittest")
+    return Plan(trajectory, time.perf_counter() - started, PlanStatus.OK, stats, message)
 
 
 def _best_feasible_durations(fitness, history: np.ndarray) -> list[float | None]:
