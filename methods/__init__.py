@@ -7,6 +7,8 @@ dataclass of its options, with defaults).
 
 from __future__ import annotations
 
+from methods.bspline_cmaes import BSplineCmaesPlanner
+from methods.bspline_de import BSplineDePlanner
 from methods.bspline_ga import BSplineGAPaperPlanner, BSplineGAPlanner, BSplineRandomPlanner, BSplineUniformPlanner
 from methods.bspline_nlp import BsplineNlpPlanner
 from methods.drake_kto import DrakeKtoPlanner
@@ -29,6 +31,8 @@ REGISTRY: dict[str, type] = {
     QuinticPlanner.name: QuinticPlanner,
     PaperTable3Planner.name: PaperTable3Planner,
     BsplineNlpPlanner.name: BsplineNlpPlanner,
+    BSplineCmaesPlanner.name: BSplineCmaesPlanner,
+    BSplineDePlanner.name: BSplineDePlanner,
     ToppraPlanner.name: ToppraPlanner,
     DrakeKtoPlanner.name: DrakeKtoPlanner,
 }

@@ -1,0 +1,158 @@
+"""bspline-cmaes: CMA-ES (the ``cmaes`` package) over exactly bspline-ga's decoded genes and fitness.
+
+The search space, the fitness (exact maxima, every individual time-scaled onto the limits), the
+winner's dense re-check and the trajectory are bspline-ga's own code
+(:meth:`methods.bspline_ga.BSplineGAPlanner.search_space`, :func:`methods.bspline_ga.family_plan`);
+only the optimiser differs. CMA-ES searches the unit cube, mapped linearly onto the genes' box.
+
+- Bounds: a sample outside the cube is folded back into it by reflection at its faces
+  (z -> |z| on [-1, 1], periodic with period 2), and CMA-ES is told the sample it drew with the
+  duration of the reflected point, so every evaluated point lies in the box and the search
+  distribution never sees a clipped or resampled point.
+- Restarts (IPOP): a run stops when its best duration improved by at most
+  :data:`STALL_TOLERANCE` (relative) over the last ``10 + ceil(30 n / population)``
+  generations, or when ``cmaes`` says it should stop (asked every :data:`STOP_CHECK`
+  generations); the next run starts from a uniformly random mean with twice the population,
+  until the budget is spent. The first run's mean is uniformly random too: the box's centre
+  has a uniform time law, a saddle of the duration.
+- Budget: whole generations while fewer than ``evaluations`` have been made, so at most
+  ``evaluations + population`` (of the last run) in all.
+
+Usage: ``BSplineCmaesPlanner(time_range=(0.8, 1.25)).plan(problem, seed=0)``; every option is
+a field of :class:`BSplineCmaesOptions`. Measurements: ``docs/methods.md#bspline-cmaes-and-bspline-de``.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass
+
+import cmaes
+import numpy as np
+
+from methods import bspline_ga
+from methods.options import build_options
+from methods.plan import Plan, stationary_plan
+from methods.problem import Problem
+from methods.search_record import BestSoFar
+
+#: a run has stalled when its best duration improved by at most this (relative) over its window
+STALL_TOLERANCE = 1e-6
+#: generations between two of ``cmaes``' own stop tests (each costs about a third of a ``tell``)
+STOP_CHECK = 10
+
+
+@dataclass(frozen=True)
+class BSplineCmaesOptions:
+    """Options of :class:`BSplineCmaesPlanner`.
+
+    Attributes
+    ----------
+    evaluations : the budget in fitness evaluations (bspline-ga's default is 10,000 too)
+    population : individuals per generation of the first run (each restart doubles it)
+    sigma : initial step size, in units of the box's width (CMA-ES searches the unit cube)
+    restarts : restart with twice the population when a run stalls (IPOP-CMA-ES)
+    time_range, derived_band, shape_range, per_joint, samples, margin : the searched family and its fitness,
+        as :class:`methods.bspline_ga.BSplineGAOptions` (same defaults)
+    """
+
+    evaluations: int = 10_000
+    population: int = 40
+    sigma: float = 0.15
+    restarts: bool = True
+    time_range: tuple[float, float] = bspline_ga.BSplineGAOptions.time_range
+    derived_band: bool = bspline_ga.BSplineGAOptions.derived_band
+    shape_range: float = bspline_ga.BSplineGAOptions.shape_range
+    per_joint: bool = bspline_ga.BSplineGAOptions.per_joint
+    samples: int = bspline_ga.BSplineGAOptions.samples
+    margin: float = bspline_ga.BSplineGAOptions.margin
+
+
+#: the options that select bspline-ga's family and fitness (handed to its planner)
+FAMILY_OPTIONS = ("time_range", "derived_band", "shape_range", "per_joint", "samples", "margin")
+
+
+class BSplineCmaesPlanner:
+    """Time-optimal trajectory by IPOP-CMA-ES over bspline-ga's genes (``bspline-cmaes``).
+
+    ``Plan.stats``: ``history`` (``evaluations`` and ``best_feasible_duration_s`` where the best
+    so far improved and at the last generation, as bspline-ga records them),
+    ``generation_clock_s`` (the optimiser's clock at those entries), ``evaluations``, ``runs``
+    (population and evaluations of every CMA-ES run), and what
+    :func:`methods.bspline_ga.family_plan` adds (genome, dense check ...).
+    """
+
+    name = "bspline-cmaes"
+    stochastic = True
+    Options = BSplineCmaesOptions
+
+    def __init__(self, **options):
+        """Raises ValueError for an unknown option, a wrong type or a value out of range."""
+        self.options = build_options(self.Options, options)
+        o = self.options
+        if o.evaluations < 1 or o.population < 2:
+            raise ValueError(f"need evaluations >= 1 and population >= 2, got {o.evaluations} and {o.population}")
+        if not 0 < o.sigma <= 1:
+            raise ValueError(f"sigma must be in (0, 1] (a fraction of the box), got {o.sigma}")
+        self.family = bspline_ga.BSplineGAPlanner(**{key: getattr(o, key) for key in FAMILY_OPTIONS})
+
+    def plan(self, problem: Problem, seed: int = 0) -> Plan:
+        start = time.perf_counter()
+        if problem.is_stationary:
+            return stationary_plan(problem, start)
+        rng = np.random.default_rng(seed)
+        layout, fitness = self.family.search_space(problem, rng)
+        low, width = layout.low, layout.high - layout.low
+        o = self.options
+        dimension = len(low)
+        record = BestSoFar(start)
+        runs, population = [], o.population
+        mean = rng.uniform(0.0, 1.0, dimension)  # not the box's centre: its uniform time law is a saddle
+        while record.evaluations < o.evaluations:
+            optimizer = cmaes.CMA(mean=mean, sigma=o.sigma, population_size=population,
+                                  seed=int(rng.integers(2**31)))
+            window = 10 + math.ceil(30 * dimension / population)
+            run_best, run_start = [], record.evaluations
+            while record.evaluations < o.evaluations:
+                drawn = ask(optimizer, population)
+                values = low + width * reflect(drawn)
+                durations = record.add(values, fitness.evaluate(values))
+                optimizer.tell(list(zip(drawn, durations)))
+                run_best.append(min([float(durations.min()), *run_best[-1:]]))
+                stalled = (len(run_best) > window
+                           and run_best[-window - 1] - run_best[-1] <= STALL_TOLERANCE * run_best[-1])
+                if stalled or (len(run_best) % STOP_CHECK == 0 and optimizer.should_stop()):
+                    break
+            runs.append({"population": population, "evaluations": record.evaluations - run_start})
+            if not o.restarts:
+                break
+            population, mean = 2 * population, rng.uniform(0.0, 1.0, dimension)
+        found_feasible = record.values is not None
+        # with no feasible individual at all, the point of the last mean
+        winner = record.values if found_feasible else low + width * reflect(optimizer.mean[None])[0]
+        stats = {**record.stats(), "runs": runs, "fitness": float(fitness.evaluate(winner[None]).fitness[0])}
+        return bspline_ga.family_plan(problem, fitness, winner, found_feasible, stats, start)
+
+
+def ask(optimizer: cmaes.CMA, count: int) -> np.ndarray:
+    """``count`` samples of ``optimizer`` at once: the same numbers as ``count`` calls of its
+    ``ask()`` (an optimizer without bounds draws one standard normal vector per call from its
+    RandomState, in order), in one matrix product instead of ``count`` Python calls.
+
+    Reads ``cmaes.CMA``'s eigen decomposition, step size and generator (cmaes 0.13, pinned; the
+    tests check it against ``ask()``).
+
+    Returns
+    -------
+    (count, dim)
+    """
+    B, D = optimizer._eigen_decomposition()
+    z = optimizer._rng.randn(count, optimizer.dim)
+    return optimizer.mean + optimizer._sigma * (z * D) @ B.T
+
+
+def reflect(z: np.ndarray) -> np.ndarray:
+    """Points of R^n folded into the unit cube by reflection at its faces (period 2 per coordinate)."""
+    folded = np.mod(z, 2.0)
+    return np.where(folded > 1.0, 2.0 - folded, folded)
