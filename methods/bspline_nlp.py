@@ -94,6 +94,10 @@ class BsplineNlpOptions:
     solver : "auto" (the SQP and IPOPT for a phase where it fails, up to :data:`SQP_MAX_SEGMENTS`
         segments; IPOPT beyond, and IPOPT alone under torque limits), "sqp" or "ipopt"
     ga_population, ga_generations : the GA's budget for ``init="ga"``
+    starts : solves of phase 2 per plan: the ``init`` start and ``starts - 1`` random starts
+        inside the family drawn from the seed (:meth:`_Run.random_start`); the shortest
+        solution is returned. 1 (default) is the ``init`` start alone, deterministic for
+        ``init="uniform"``
     tolerance : the solvers' tolerance (IPOPT's ``tol``, the SQP's ``tol_pr`` and ``tol_du``)
     max_iter : iterations per phase and solver
     """
@@ -107,6 +111,7 @@ class BsplineNlpOptions:
     solver: Literal["auto", "sqp", "ipopt"] = "auto"
     ga_population: int = 100
     ga_generations: int = 100
+    starts: int = 1
     tolerance: float = 1e-9
     max_iter: int = 500
 
@@ -145,8 +150,8 @@ class _Solvers:
         return self._rows[0].copy(), self._rows[1].copy()
 
     def get(self, solver: str, phase: str) -> tuple[IpoptSolver | SqpSolver, bool]:
-        """The ``solver`` ("sqp" or "ipopt") of ``phase`` ("common_time" or "free_time"), and
-        whether this call built it."""
+        """The ``solver`` ("sqp" or "ipopt") of ``phase`` ("common_time", "free_time" or
+        "random_start": the free-time problem, IPOPT started cold), and whether this call built it."""
         key = (solver, phase)
         if key in self._built:
             return self._built[key], False
@@ -171,7 +176,8 @@ class BsplineNlpPlanner:
     """Minimum-duration clamped parametric B-spline by SQP or IPOPT over the GA's parameters.
 
     ``stochastic`` is False on the class (the default ``init="uniform"`` does not use the seed)
-    and, on an instance, True exactly when ``init="ga"`` (the GA's solution depends on the seed).
+    and, on an instance, True exactly when ``init="ga"`` (the GA's solution depends on the seed)
+    or ``starts > 1`` (the random starts are drawn from it).
 
     ``Plan.stats``: ``solver`` (the solver of the returned phase-2 result) and ``status`` (its
     return status); per phase (``common_time_`` / ``free_time_``) ``solver``, ``status``,
@@ -182,7 +188,10 @@ class BsplineNlpPlanner:
     ``common_time_duration_s`` (init "uniform"), ``ga_status``, ``ga_duration_s`` and
     ``ga_planning_time_s`` (init "ga"), ``exact_check`` (the solution's exact maxima / limits and
     the factor its time law was slowed by where a limit was exceeded between the samples), and
-    ``duration_s``. A solver failure is a FAILED plan with the solver's status.
+    ``duration_s``; the per-phase figures are those of the ``init`` start. With ``starts > 1``
+    also ``starts`` (per start: ``duration_s`` or None, ``status``, ``iterations``) and
+    ``best_start`` (the index of the returned one; 0 is the ``init`` start). A plan fails when
+    every start failed, with the ``init`` start's message.
     """
 
     name = "bspline-nlp"
@@ -195,7 +204,7 @@ class BsplineNlpPlanner:
         for name, value, least in (("segments", o.segments, 4), ("samples", o.samples, 2),
                                    ("torque_samples", o.torque_samples, 2),
                                    ("ga_population", o.ga_population, 2), ("ga_generations", o.ga_generations, 1),
-                                   ("max_iter", o.max_iter, 1)):
+                                   ("starts", o.starts, 1), ("max_iter", o.max_iter, 1)):
             if value < least:
                 raise ValueError(f"option {name!r}: at least {least}, got {value}")
         if not 0.0 <= o.margin < 1.0:
@@ -204,7 +213,7 @@ class BsplineNlpPlanner:
             raise ValueError(f"option 'tolerance': expected a positive number, got {o.tolerance}")
         if o.init == "ga" and o.segments != GA_SEGMENTS:
             raise ValueError(f"option 'init': 'ga' needs segments={GA_SEGMENTS} (the GA's family), got {o.segments}")
-        self.stochastic = o.init == "ga"
+        self.stochastic = o.init == "ga" or o.starts > 1
         # the GA whose solution phase 2 starts from (built here so that its options are checked now)
         self._ga = (BSplineGAPlanner(**{ga: getattr(o, nlp) for ga, nlp in INNER_GA_OPTIONS.items()})
                     if o.init == "ga" else None)
@@ -226,19 +235,43 @@ class BsplineNlpPlanner:
         else:
             start_point = run.common_time_start()
         if isinstance(start_point, str):
-            return Plan(None, time.perf_counter() - start, PlanStatus.FAILED, run.finish(), start_point)
-        solution, message = run.phase("free_time", start_point)
-        stats = run.finish()
-        if message:
+            best, message, stats = None, start_point, run.finish()
+        else:
+            solution, message = run.phase("free_time", start_point)
+            stats = run.finish()
+            best = None if message else _Candidate.of(problem, shape, solution)
+        if o.starts > 1:
+            best = self._random_starts(problem, shape, _CACHE[key], seed, stats, best)
+        if best is None:
             return Plan(None, time.perf_counter() - start, PlanStatus.FAILED, stats, message)
-        stats.update(solver=solution.solver, status=solution.status)
-        T, Q = _control_points(problem, shape, solution.x)
-        T, stats["exact_check"] = _onto_exact_limits(problem, T, Q)
-        if problem.torque is not None:
-            T, stats["torque_check"] = _onto_torque_limits(problem, T, Q)
-        trajectory = bspline.ParametricBSplineTrajectory(T, Q)
+        stats.update(solver=best.solver, status=best.status, exact_check=best.exact_check)
+        if best.torque_check is not None:
+            stats["torque_check"] = best.torque_check
+        trajectory = bspline.ParametricBSplineTrajectory(best.T, best.Q)
         stats["duration_s"] = trajectory.duration
         return Plan(trajectory, time.perf_counter() - start, PlanStatus.OK, stats)
+
+    def _random_starts(self, problem: Problem, shape: NlpShape, solvers: "_Solvers", seed: int, stats: dict,
+                       best: "_Candidate | None") -> "_Candidate | None":
+        """Phase 2 from ``starts - 1`` random starts drawn from ``seed`` (after the ``init``
+        start, whose result is ``best``); the shortest solution, recorded in ``stats``."""
+        rng = np.random.default_rng(seed)
+        record = [{"duration_s": None if best is None else best.duration, "status": stats.get("free_time_status"),
+                   "iterations": stats["iterations"]}]
+        stats["best_start"] = 0 if best is not None else None
+        for index in range(1, self.options.starts):
+            run = _Run(solvers, problem, self.options, built_now=False)
+            x0 = run.random_start(rng)
+            solution, message = run.phase("random_start", lambda solver: (x0, None, None))
+            found = None if message else _Candidate.of(problem, shape, solution)
+            record.append({"duration_s": None if found is None else found.duration, "status": solution.status,
+                           "iterations": run.stats["iterations"]})
+            stats["iterations"] += run.stats["iterations"]
+            stats["solve_time_s"] += run.stats["solve_time_s"]
+            if found is not None and (best is None or found.duration < best.duration):
+                best, stats["best_start"] = found, index
+        stats["starts"] = record
+        return best
 
     def _ga_start(self, problem: Problem, shape: NlpShape, seed: int, stats: dict):
         """Phase 2's start from the ``bspline-ga`` plan of the same parametrisation, check and
@@ -267,10 +300,13 @@ class _Run:
         self.stats.update(build_time_s=self.solvers.build_time_s, built_now=self.built_now)
         return self.stats
 
-    def order(self) -> tuple[str, ...]:
-        """The solvers each phase tries, in order, until one succeeds (``auto``: IPOPT alone under
-        torque limits, where the SQP failed or found worse optima; docs/methods.md#torque-limits)."""
+    def order(self, phase: str) -> tuple[str, ...]:
+        """The solvers ``phase`` tries, in order, until one succeeds (``auto``: IPOPT alone under
+        torque limits, where the SQP failed or found worse optima; docs/methods.md#torque-limits).
+        A random start is IPOPT's alone: the SQP fails at once from such starts (docs/methods.md)."""
         o = self.options
+        if phase == "random_start":
+            return ("ipopt",)
         if o.solver == "auto":
             return ("sqp", "ipopt") if o.segments <= SQP_MAX_SEGMENTS and self.problem.torque is None else ("ipopt",)
         return (o.solver,)
@@ -283,7 +319,7 @@ class _Run:
         if phase == "common_time":
             drop = self.solvers.formulation.shape.increments - 1  # phase 1 has one time variable
             bounds = {**bounds, "lbx": bounds["lbx"][drop:], "ubx": bounds["ubx"][drop:]}
-        order = self.order()
+        order = self.order(phase)
         for name in order:
             solver, built = self.solvers.get(name, phase)
             self.built_now |= built
@@ -324,11 +360,46 @@ class _Run:
 
         return start
 
+    def random_start(self, rng: np.random.Generator) -> np.ndarray:
+        """A random member of the family, scaled strictly inside the sampled limits: every ratio
+        column's free control points sorted i.i.d. uniform on [0, 1] (a monotone path), every
+        increment log-uniform on [1/3, 3] (its scale is set by the limits). Returns x0."""
+        shape = self.solvers.formulation.shape
+        ratios = np.sort(rng.uniform(0.0, 1.0, (shape.free, shape.ratio_columns)), axis=0)
+        increments = np.exp(rng.uniform(-np.log(3.0), np.log(3.0), shape.increments))
+        x0 = _decision_vector(increments, ratios)
+        x0[:shape.increments] *= _START_SLACK * self._time_scale(x0)
+        return np.concatenate([np.maximum(x0[:shape.increments], MIN_INCREMENT_S), x0[shape.increments:]])
+
     def _time_scale(self, x: np.ndarray) -> float:
         """The factor on the increments of ``x`` that puts its sampled kinematic (and torque) rows
         on the limits."""
         g, static = self.solvers.constraints(x, self.parameters)
         return self.solvers.formulation.time_scale(g, self.options.margin, static)
+
+
+@dataclass(frozen=True)
+class _Candidate:
+    """One phase-2 solution as a trajectory's control points, re-measured with its exact maxima
+    (and, under torque limits, densely for the torques), slowed onto any limit it exceeds."""
+
+    T: np.ndarray
+    Q: np.ndarray
+    duration: float
+    exact_check: dict
+    torque_check: dict | None
+    solver: str
+    status: str
+
+    @classmethod
+    def of(cls, problem: Problem, shape: NlpShape, solution: Solution) -> "_Candidate":
+        T, Q = _control_points(problem, shape, solution.x)
+        T, exact_check = _onto_exact_limits(problem, T, Q)
+        torque_check = None
+        if problem.torque is not None:
+            T, torque_check = _onto_torque_limits(problem, T, Q)
+        return cls(T, Q, float(bspline.knot_times(T)[-1] - bspline.knot_times(T)[0]), exact_check, torque_check,
+                   solution.solver, solution.status)
 
 
 def _onto_exact_limits(problem: Problem, T: np.ndarray, Q: np.ndarray) -> tuple[np.ndarray, dict]:

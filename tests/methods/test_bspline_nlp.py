@@ -3,6 +3,9 @@ deterministic whatever ran before, never worse than the GA."""
 
 from __future__ import annotations
 
+import json
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -150,7 +153,47 @@ def test_a_solver_failure_is_a_failed_plan(paper_problem, solver):
     ({"solver": "snopt"}, "solver"),
     ({"init": "ga", "segments": 20}, "segments=7"),
     ({"knots": 7}, "unknown option 'knots'"),
+    ({"starts": 0}, "starts"),
 ])
 def test_bad_options_are_rejected(options, words):
     with pytest.raises(ValueError, match=words):
         BsplineNlpPlanner(**options)
+
+
+def _baseline_duration(task: str) -> float:
+    """The judged duration of bspline-nlp on ``task`` in the committed CI baseline (one start)."""
+    path = Path(__file__).resolve().parents[2] / "reports" / "baseline" / "results.jsonl"
+    rows = [json.loads(line) for line in path.read_text().splitlines() if line.strip()]
+    return next(row["duration_s"] for row in rows if row["task"] == task and row["method"] == "bspline-nlp")
+
+
+def test_one_start_is_the_deterministic_nlp_of_the_baseline(planner, paper_problem):
+    """``starts=1`` (the default) is the NLP as it was: the same control points bit for bit and
+    the committed baseline's judged duration; the seed is not used."""
+    default, one, seeded = planner.plan(paper_problem), BsplineNlpPlanner(starts=1).plan(paper_problem), \
+        BsplineNlpPlanner(starts=1).plan(paper_problem, seed=5)
+    assert BsplineNlpPlanner(starts=1).stochastic is False
+    for plan in (one, seeded):
+        np.testing.assert_array_equal(plan.trajectory.T, default.trajectory.T)
+        np.testing.assert_array_equal(plan.trajectory.Q, default.trajectory.Q)
+        assert "starts" not in plan.stats
+    assert judge(paper_problem, one.trajectory).duration_s == _baseline_duration("table4")
+
+
+def test_random_starts_are_seeded_never_worse_and_judge_feasible(planner, paper_problem, random_problem):
+    problem = random_problem(3)
+    many = BsplineNlpPlanner(starts=3)
+    assert many.stochastic is True
+    first, again, other = (many.plan(problem, seed=s) for s in (4, 4, 5))
+    np.testing.assert_array_equal(first.trajectory.T, again.trajectory.T)
+    np.testing.assert_array_equal(first.trajectory.Q, again.trajectory.Q)
+    starts = first.stats["starts"]
+    assert len(starts) == 3 and starts != other.stats["starts"]  # the random starts come from the seed
+    single = planner.plan(problem)
+    assert starts[0]["duration_s"] == single.trajectory.duration  # start 0 is the uniform start
+    best = min(s["duration_s"] for s in starts if s["duration_s"] is not None)
+    assert first.trajectory.duration == best == starts[first.stats["best_start"]]["duration_s"]
+    assert first.trajectory.duration <= single.trajectory.duration
+    verdict = judge(problem, first.trajectory)
+    assert verdict.feasible, verdict.reasons
+    assert verdict.duration_s >= lower_bound(problem) * (1 - 2e-3)
