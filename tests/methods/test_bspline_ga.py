@@ -22,6 +22,48 @@ def test_closed_form_minimum_durations_equal_ruckigs(paper_problem, robot):
         np.testing.assert_allclose(bg.minimum_durations(problem), per_joint_minimum_durations(problem), rtol=1e-6)
 
 
+def _ruckig_jerk_phase(problem: Problem, joint: int) -> float:
+    """The time from rest to the first acceleration peak of Ruckig's time-optimal profile of one joint, s."""
+    import ruckig
+    inp = ruckig.InputParameter(1)
+    inp.current_position, inp.target_position = [problem.q_start[joint]], [problem.q_goal[joint]]
+    inp.max_velocity, inp.max_acceleration = [problem.velocity[joint]], [problem.acceleration[joint]]
+    inp.max_jerk = [problem.jerk[joint]]
+    trajectory = ruckig.Trajectory(1)
+    ruckig.Ruckig(1).calculate(inp, trajectory)
+    t = np.linspace(0.0, trajectory.duration, 10001)
+    acceleration = np.abs([trajectory.at_time(x)[2][0] for x in t])
+    rising = np.flatnonzero(np.diff(acceleration) <= 1e-12 * problem.acceleration[joint])  # first flat or falling step
+    return float(t[rising[0]])
+
+
+def test_jerk_phases_are_ruckigs(paper_problem, robot):
+    """The closed form in every S-curve case: short moves, the acceleration limit, cruise at the
+    velocity limit with and without reaching the acceleration limit."""
+    cases = [paper_problem, Problem(robot, np.zeros(6), np.full(6, 0.05)),  # short
+             Problem(robot, np.zeros(6), np.full(6, 3.0)),  # cruise
+             Problem(robot, np.zeros(6), np.full(6, 3.0), acceleration=np.full(6, 50.0))]  # v before a
+    for problem in cases:
+        found = bg.jerk_phase_durations(problem)
+        for joint in range(problem.dof):
+            duration = bg.minimum_durations(problem)[joint]
+            assert found[joint] == pytest.approx(_ruckig_jerk_phase(problem, joint), abs=2e-4 * duration)
+
+
+def test_the_derived_band_widens_only_where_the_jerk_phases_are_short(paper_problem, robot):
+    h = np.max(bg.minimum_durations(paper_problem)) / bg.SEGMENTS
+    assert np.allclose(bg.time_genes_range(paper_problem, (0.95, 1.05), True), (0.95 * h, 1.05 * h))
+    stiff = Problem(robot, paper_problem.q_start, paper_problem.q_goal, jerk=100 * paper_problem.jerk)
+    slowest = int(np.argmax(bg.minimum_durations(stiff)))
+    h = np.max(bg.minimum_durations(stiff)) / bg.SEGMENTS
+    w = np.sqrt(h / bg.jerk_phase_durations(stiff)[slowest])
+    assert w > 3
+    assert np.allclose(bg.time_genes_range(stiff, (0.95, 1.05), True), (h / w, h * w))
+    assert np.allclose(bg.time_genes_range(stiff, (0.95, 1.05), False), (0.95 * h, 1.05 * h))
+    layout, _ = bg.BSplineGAPlanner().search_space(stiff, np.random.default_rng(0))
+    assert np.allclose(layout.low[-9:], h / w) and np.allclose(layout.high[-9:], h * w)
+
+
 def test_shape_genes_are_the_third_differences_and_the_ends_stay_clamped():
     genes = np.random.default_rng(1).uniform(-0.2, 0.2, (3, 4))
     ratios = bg.ThirdDifferenceShape(1, 0.2).ratios(genes)  # (3, 4, 1)
