@@ -1,26 +1,39 @@
-"""Which method configurations of a results folder compare with which: the GA against the NLP
-over the same B-spline parametrization, and the NLP's segment-count family."""
+"""Which method configurations of a results folder compare with which: the optimisers of one
+B-spline family (GA, CMA-ES, DE, NLP) against the best known duration of that family, the GA
+against the NLP that polishes it, and the NLP's segment-count family."""
 
 from __future__ import annotations
 
 import dataclasses
+from dataclasses import dataclass
 
 from bench.sweep.results_file import ResultSet
 from methods import bspline_ga
+from methods.bspline_cmaes import BSplineCmaesOptions
+from methods.bspline_de import BSplineDeOptions
 from methods.bspline_nlp import INNER_GA_OPTIONS, BsplineNlpOptions
 
 #: the options classes (with the defaults) of the methods that are paired
-_OPTIONS = {"bspline-ga": bspline_ga.BSplineGAOptions, "bspline-nlp": BsplineNlpOptions}
+_OPTIONS = {"bspline-ga": bspline_ga.BSplineGAOptions, "bspline-nlp": BsplineNlpOptions,
+            "bspline-cmaes": BSplineCmaesOptions, "bspline-de": BSplineDeOptions,
+            "bspline-uniform": bspline_ga.BSplineSearchOptions, "bspline-random": bspline_ga.BSplineRandomOptions}
+
+#: the methods that search a whole family of the clamped parametric B-spline (its segment count,
+#: and one path for all joints or one per joint)
+OPTIMISERS = ("bspline-ga", "bspline-cmaes", "bspline-de", "bspline-nlp")
+#: methods whose motions are members of the 7-segment family with one path, searching part of it
+#: (a fixed path): they can hold its best known duration, but are not its optimisers
+SUBFAMILY = ("bspline-uniform", "bspline-random")
 
 
 def option(results: ResultSet, label: str, key: str):
     """Option ``key`` of the config ``label``: the suite's value, else the method's default
-    (None when neither knows it). The GA's segment count is fixed by its module."""
+    (None when neither knows it). Every B-spline method but the NLP has bspline-ga's 7 segments."""
     name = results.method_name(label)
     options = results.options(label)
     if key in options:
         return options[key]
-    if name == "bspline-ga" and key == "segments":
+    if name in OPTIMISERS + SUBFAMILY and name != "bspline-nlp" and key == "segments":
         return bspline_ga.SEGMENTS
     defaults = _OPTIONS.get(name)
     fields = {f.name: f.default for f in dataclasses.fields(defaults)} if defaults else {}
@@ -93,3 +106,67 @@ def straight_twin(results: ResultSet, label: str) -> str | None:
         if all(_comparable(option(results, label, key)) == _comparable(option(results, other, key)) for key in keys):
             return other
     return None
+
+
+def family(results: ResultSet, label: str) -> tuple[int, bool] | None:
+    """The B-spline family that the config ``label`` searches or belongs to: (segments, one path
+    per joint); None for a method outside every family."""
+    if results.method_name(label) not in OPTIMISERS + SUBFAMILY:
+        return None
+    return int(option(results, label, "segments")), bool(option(results, label, "per_joint"))
+
+
+def family_members(results: ResultSet, of: tuple[int, bool]) -> list[str]:
+    """The config labels whose motions belong to the family ``of``: the same segment count, and
+    one path for all joints or (when ``of`` has a path per joint) either kind: a shared path is
+    one per-joint path too."""
+    return [label for label in results.methods
+            if (member := family(results, label)) is not None and member[0] == of[0] and (of[1] or not member[1])]
+
+
+#: a run within this (relative) of the best known reaches it (solvers converge to ~1e-9)
+SAME = 1e-6
+
+
+@dataclass(frozen=True)
+class BestKnown:
+    """The shortest judge-feasible duration of a family on one task, and which runs reach it.
+
+    Attributes
+    ----------
+    duration_s : s
+    label, seed : the run that holds it (the first in suite order and seed order on a tie)
+    reached_by : every label with a run within :data:`SAME` of it, in suite order
+    """
+
+    duration_s: float
+    label: str
+    seed: int
+    reached_by: tuple[str, ...] = ()
+
+
+def best_known(results: ResultSet, task: str, of: tuple[int, bool]) -> BestKnown | None:
+    """The best known duration of the family ``of`` on ``task``: the minimum over every
+    judge-feasible run of every member (:func:`family_members`) in the sweep; None without one."""
+    best, shortest = None, {}
+    for label in family_members(results, of):
+        for row in sorted(results.runs(task, label), key=lambda r: r["seed"]):
+            if row["feasible"]:
+                shortest[label] = min(shortest.get(label, row["duration_s"]), row["duration_s"])
+                if best is None or row["duration_s"] < best.duration_s:
+                    best = BestKnown(row["duration_s"], label, row["seed"])
+    if best is None:
+        return None
+    reached = tuple(label for label, value in shortest.items() if value <= best.duration_s * (1 + SAME))
+    return BestKnown(best.duration_s, best.label, best.seed, reached)
+
+
+def excess_over_best_known(results: ResultSet, label: str) -> list[tuple[str, int, float]]:
+    """(task, seed, duration / best known of its family on that task - 1) for every feasible run
+    of the config ``label`` (a family member), sorted by task and seed; 0 where it reaches it
+    (within :data:`SAME`)."""
+    of = family(results, label)
+    best = {task: best_known(results, task, of) for task in results.tasks}
+    excess = [(row["task"], row["seed"], row["duration_s"] / best[row["task"]].duration_s - 1)
+              for row in sorted(results.runs(method=label), key=lambda r: (r["task"], r["seed"])) if row["feasible"]]
+    return [(task, seed, 0.0 if value <= SAME else value) for task, seed, value in excess]

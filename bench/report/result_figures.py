@@ -141,70 +141,126 @@ class ConvergencePanel:
     Attributes
     ----------
     title : what is searched
-    bound : the certified lower bound of the task, s (the gap axis is relative to it)
+    bound : the certified lower bound of the task, s
     runs : optimiser label -> per seed, (evaluations (k,), best-so-far duration (k,) s, NaN
         before the first feasible individual)
-    references : (legend text, duration s, Style) horizontal lines besides the bound
+    best_known : (legend text, duration s, Style) of the family's best known duration, or None;
+        with it the panel's axis is the excess over it, else the gap to the bound
     """
 
     title: str
     bound: float
     runs: dict[str, list[tuple[np.ndarray, np.ndarray]]] = field(default_factory=dict)
-    references: list[tuple[str, float, Style]] = field(default_factory=list)
+    best_known: tuple[str, float, Style] | None = None
+
+
+#: the excess axis of a panel with a best known: linear within this many % of it, log beyond
+EXCESS_LINEAR_PERCENT = 0.01
+_EXCESS_TICKS = (0, 0.01, 0.03, 0.1, 0.3, 1, 3, 10, 30, 100, 300)
 
 
 def convergence_figure(panels: list[ConvergencePanel], styles: dict[str, Style], path: Path) -> Path:
-    """Every seed's best-so-far gap to the bound against evaluations (thin), the median over
-    seeds (thick), the references as horizontal lines; one panel per parametrisation, log
-    evaluations, one gap axis for all panels."""
-    columns = min(len(panels), 3)
-    rows = -(-len(panels) // columns)
-    figure, axes = plt.subplots(rows, columns, figsize=(0.6 + 4.6 * columns, 0.5 + 3.8 * rows), squeeze=False,
-                                sharex=True, sharey=True)
-    top = 0.0
-    for ax, panel in zip(axes.flat, panels):
-        for label, seeds in panel.runs.items():
-            color, dashes = styles[label].color, styles[label].linestyle
-            for evaluations, best in seeds:
-                gap = 100 * (np.asarray(best) / panel.bound - 1)
-                ax.plot(evaluations, gap, color=color, lw=0.6, alpha=0.35, drawstyle="steps-post")
-                top = max(top, float(np.nanmax(gap, initial=0.0)))
-            grid, median = _median_over_seeds(seeds)
-            ax.plot(grid, 100 * (median / panel.bound - 1), color=color, linestyle=dashes, lw=2.0,
-                    drawstyle="steps-post", label=f"{label}: median of {len(seeds)} seeds")
-        for text, value, reference in panel.references:
-            ax.axhline(100 * (value / panel.bound - 1), color=reference.color, lw=1.2, linestyle=(0, (1.5, 1.5)),
-                       label=text)
-        ax.axhline(0.0, color="k", lw=1.1, linestyle="--", label=f"certified bound {panel.bound:.4f} s")
-        ax.set_xscale("log")
-        ax.set_title(panel.title, fontsize=9.5)
-        ax.set_xlabel("fitness evaluations (log)", fontsize=9)
-        ax.tick_params(labelsize=8, labelbottom=True)
-        ax.grid(alpha=0.3)
-        ax.legend(fontsize=7.5, loc="lower left", bbox_to_anchor=(0.0, 0.05))
-    for ax in axes[:, 0]:
-        ax.set_ylabel("best so far: gap to the bound (%)", fontsize=9)
-    for ax in axes.flat:
-        gap_scale(ax, "y", top)
-    for ax in list(axes.flat)[len(panels):]:
-        ax.set_visible(False)
-    figure.subplots_adjust(left=0.7 / figure.get_figwidth() + 0.01, right=0.99,
-                           top=1 - 0.35 / figure.get_figheight(), bottom=0.55 / figure.get_figheight(),
-                           wspace=0.08, hspace=0.38)
+    """Every optimiser's best so far against evaluations (log): the median over seeds (line) and
+    their interquartile range (band); one panel per parametrisation. A panel with a best known
+    (a B-spline family's) draws the excess over it (%, symmetric log: linear within 0.01 %, so
+    the differences that decide between optimisers show), with the bound as the line below 0;
+    the families take the first row, wide, and the panels without one (the gap to the bound, %,
+    linear to 1 %, log above) share the row below."""
+    families = [panel for panel in panels if panel.best_known]
+    others = [panel for panel in panels if not panel.best_known]
+    rows = [(group, width, height) for group, width, height in ((families, 6.4, 4.0), (others, 4.0, 2.9)) if group]
+    legend = [0.25 + 0.16 * max(-(-_entries(panel) // _legend_columns(panel)) for panel in group) for group, _, _ in rows]
+    evaluations = np.concatenate([e for panel in panels for seeds in panel.runs.values() for e, _ in seeds])
+    span = (float(evaluations.min()) / 1.3, float(evaluations.max()) * 1.3)
+    heights = [height + 0.85 + extra for (_, _, height), extra in zip(rows, legend)]
+    width = max(0.4 + w * len(group) for group, w, _ in rows)
+    figure = plt.figure(figsize=(width, sum(heights)))
+    subfigures = figure.subfigures(len(rows), 1, height_ratios=heights, squeeze=False)[:, 0]
+    for subfigure, (group, _, height), extra, total in zip(subfigures, rows, legend, heights):
+        axes = subfigure.subplots(1, len(group), squeeze=False)[0]
+        for ax, panel in zip(axes, group):
+            _convergence_panel(ax, panel, styles)
+            ax.set_xlim(*span)
+        subfigure.subplots_adjust(left=0.75 / width * len(group) ** 0 + 0.02, right=0.99, top=1 - 0.35 / total,
+                                  bottom=(0.55 + extra) / total, wspace=0.22)
     return save(figure, path)
 
 
-def _median_over_seeds(seeds: list[tuple[np.ndarray, np.ndarray]]) -> tuple[np.ndarray, np.ndarray]:
-    """The median best-so-far over seeds on the union of their evaluation counts (each seed's
-    value held until its next record; +inf before its first feasible individual)."""
+def _convergence_panel(ax, panel: ConvergencePanel, styles: dict[str, Style]) -> None:
+    zero = panel.best_known[1] if panel.best_known else panel.bound
+    top = 0.0
+    for label, seeds in panel.runs.items():
+        color, dashes = styles[label].color, styles[label].linestyle
+        grid, quartiles = quantiles_over_seeds(seeds)
+        low, median, high = (100 * (value / zero - 1) for value in quartiles)
+        ax.fill_between(grid, low, high, color=color, alpha=0.18, lw=0, step="post")
+        ax.plot(grid, median, color=color, linestyle=dashes, lw=2.0, drawstyle="steps-post",
+                label=f"{label}: median, IQR of {len(seeds)} seeds")
+        top = max(top, float(np.nanmax(high, initial=0.0)))
+    bound = 100 * (panel.bound / zero - 1)
+    if panel.best_known:
+        text, _, reference = panel.best_known
+        ax.axhline(0.0, color=reference.color, lw=1.3, linestyle=(0, (1.5, 1.5)), label=text)
+    ax.axhline(bound, color="k", lw=1.1, linestyle="--", label=f"certified bound {panel.bound:.4f} s")
+    if panel.best_known:
+        _excess_scale(ax, bound, top)
+        ax.set_ylabel("best so far: excess over the best known (%)", fontsize=9)
+    else:
+        gap_scale(ax, "y", top)
+        ax.set_ylabel("best so far: gap to the bound (%)", fontsize=9)
+    ax.set_xscale("log")
+    ax.xaxis.set_major_locator(LogLocator())
+    ax.xaxis.set_minor_formatter(NullFormatter())
+    ax.set_title(panel.title, fontsize=9.5)
+    ax.set_xlabel("fitness evaluations (log)", fontsize=9)
+    ax.tick_params(labelsize=8)
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=7.5, loc="upper center", bbox_to_anchor=(0.5, -0.13), frameon=False,
+              ncol=_legend_columns(panel))
+
+
+def _entries(panel: ConvergencePanel) -> int:
+    """Legend entries of a convergence panel: its optimisers, the best known, the bound."""
+    return len(panel.runs) + bool(panel.best_known) + 1
+
+
+def _legend_columns(panel: ConvergencePanel) -> int:
+    return 2 if _entries(panel) > 4 else 1
+
+
+def _excess_scale(ax, bound_percent: float, top_percent: float) -> None:
+    """The excess over the best known (%) on ``ax``'s y axis: symmetric log, linear within
+    :data:`EXCESS_LINEAR_PERCENT`, from just below the bound's (negative) excess to the top."""
+    ax.set_yscale("symlog", linthresh=EXCESS_LINEAR_PERCENT, linscale=0.6)
+    limit = max(top_percent, 0.1) * 1.3
+    ax.set_ylim(bound_percent * 1.25, limit)
+    ticks = [round(bound_percent, 2)] + [tick for tick in _EXCESS_TICKS if tick <= limit]
+    ax.yaxis.set_major_locator(FixedLocator(ticks))
+    ax.yaxis.set_minor_locator(NullLocator())
+    ax.yaxis.set_major_formatter(FuncFormatter(lambda value, _: f"{value:g}"))
+
+
+def quantiles_over_seeds(seeds: list[tuple[np.ndarray, np.ndarray]]) -> tuple[np.ndarray, tuple]:
+    """The 25th, 50th and 75th percentile of the best so far over seeds, on the union of their
+    evaluation counts (each seed's value held until its next record; +inf before its first
+    feasible individual, so a quantile is NaN, not drawn, while the seeds it needs have none).
+
+    Returns
+    -------
+    grid : (k,) evaluations ;  (q25, median, q75) : each (k,) s
+    """
     grid = np.unique(np.concatenate([evaluations for evaluations, _ in seeds]))
     held = []
     for evaluations, best in seeds:
         index = np.searchsorted(evaluations, grid, side="right") - 1
         value = np.where(index >= 0, np.asarray(best)[np.maximum(index, 0)], np.nan)
         held.append(np.where(np.isnan(value), np.inf, value))
-    median = np.median(np.array(held), axis=0)  # +inf (no feasible individual yet) sorts last
-    return grid, np.where(np.isinf(median), np.nan, median)
+    held = np.array(held)
+    # +inf (no feasible individual yet) sorts last; the quartiles are order statistics (the band
+    # widened to the next one), so no inf - inf is ever interpolated
+    values = (np.quantile(held, 0.25, axis=0, method="lower"), np.median(held, axis=0),
+              np.quantile(held, 0.75, axis=0, method="higher"))
+    return grid, tuple(np.where(np.isinf(v), np.nan, v) for v in values)
 
 
 def segments_figure(series: dict[str, tuple[np.ndarray, np.ndarray, np.ndarray]], bound: float | None,

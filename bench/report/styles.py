@@ -35,10 +35,12 @@ FAMILY_COLORS = {
     "toppra": "#17becf",
     "ruckig": "#2ca02c",
     "drake-kto": "#7b4173",
+    "bspline-cmaes": "#393b79",
+    "bspline-de": "#e7ba52",
 }
 
 #: colours for method names not (yet) in FAMILY_COLORS, picked by a hash of the name
-SPARE_COLORS = ("#637939", "#e7ba52", "#843c39", "#3182bd", "#31a354", "#636363", "#ad494a", "#8c6d31")
+SPARE_COLORS = ("#637939", "#843c39", "#3182bd", "#31a354", "#636363", "#ad494a", "#8c6d31", "#9edae5")
 
 #: (dashes, marker) of the bundled suites' variant labels; dashes are on/off lengths in points
 VARIANTS = {
@@ -46,6 +48,9 @@ VARIANTS = {
     "bspline-ga-per-joint": ((1.2, 1.6), "^"),
     "bspline-nlp-from-ga": ((5.0, 2.0), "s"),
     "bspline-nlp-per-joint": ((1.2, 1.6), "^"),
+    "bspline-nlp-multistart": ((6.0, 1.5, 1.2, 1.5), "D"),
+    "bspline-cmaes-wide": ((5.0, 2.0), "s"),
+    "bspline-de-wide": ((5.0, 2.0), "s"),
 }
 
 #: dashes and markers a variant label not in VARIANTS is hashed onto

@@ -6,7 +6,8 @@ robot's name or the path of a robot file, relative to the suite file), optional 
 ``start_pose`` / ``goal_pose`` flange poses solved by inverse kinematics, optional
 ``velocity`` / ``acceleration`` / ``jerk`` limits, ``torque`` limits and a ``payload``, and a
 ``robot`` of their own); optional
-``[[methods]]`` (``name``, ``label`` and the method's options; default every registered method).
+``[[methods]]`` (``name``, ``label`` and the method's options; default every registered method;
+an entry ``name = "*"`` stands for that default list among others).
 The format in full, with an example: ``docs/harness.md#suite-files``.
 
 :func:`load_suite` validates everything a run would trip on (names, types, lengths, finite numbers,
@@ -46,6 +47,8 @@ MAX_TASKS = 10_000
 MAX_RUNS = 1_000_000
 
 _TOP_KEYS = ("name", "robot", "seeds", "description", "tasks", "methods")
+#: the name of a ``[[methods]]`` entry that stands for every registered method with its defaults
+EVERY_METHOD = "*"
 _LIMITS = ("velocity", "acceleration", "jerk")
 _TASK_KEYS = ("name", "q_start", "q_goal", *_LIMITS)
 #: optional dynamics keys of a task: torque limits (N m) and a payload welded to the flange
@@ -468,6 +471,17 @@ def _methods(entries, registry, fail) -> tuple:
     configs, seen = [], {}
     for index, entry, method_fail in _tables(entries, "methods", fail):
         name = entry.get("name")
+        if name == EVERY_METHOD:  # every registered method with its defaults, here in the list
+            if set(entry) != {"name"}:
+                method_fail(f'method {index + 1}: name = "{EVERY_METHOD}" (every registered method with its '
+                            "defaults) takes no label or options", next(key for key in entry if key != "name"))
+            for config in default_methods(registry):
+                if config.label in seen:
+                    method_fail(f"method label {config.label!r} appears twice (first as method {seen[config.label] + 1}, "
+                                f'then in name = "{EVERY_METHOD}"); give each configuration its own label', "name")
+                seen[config.label] = index
+                configs.append(config)
+            continue
         if not isinstance(name, str):
             method_fail(f"method {index + 1}: missing name = \"...\" (one of: {', '.join(registry)})"
                         if name is None else f"method {index + 1}: name: expected a string, got {name!r}",

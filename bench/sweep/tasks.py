@@ -23,6 +23,8 @@ RANDOM_SUITE_SEED = 20250105
 RANDOM_SUITE_TASKS = 50
 #: seeds per stochastic method in the random suite
 RANDOM_SUITE_SEEDS = 5
+#: the starts of the random suite's multi-start NLP (the uniform start and random ones per seed)
+RANDOM_SUITE_NLP_STARTS = 8
 #: distance kept from either end of each joint's range, rad
 MARGIN_RAD = np.deg2rad(10.0)
 #: every joint moves at least this far, rad
@@ -148,7 +150,7 @@ def random_suite_text() -> str:
         "uniform in the joint",
         f"# range less a margin of {np.rad2deg(MARGIN_RAD):g} deg at each end, every joint moving "
         f"at least {np.rad2deg(MIN_MOVE_RAD):g} deg.",
-        "# No [[methods]]: every registered method with its defaults.",
+        "# Every registered method with its defaults, and the NLP from several starts as the family's yardstick.",
         'name = "random"',
         'robot = "aubo_i5"',
         f"seeds = {RANDOM_SUITE_SEEDS}",
@@ -159,6 +161,8 @@ def random_suite_text() -> str:
     for number, (start, goal) in enumerate(zip(q_start, q_goal), start=1):
         lines += ["", "[[tasks]]", f'name = "random-{number:0{width}d}"',
                   f"q_start = {_vector(start)}", f"q_goal = {_vector(goal)}"]
+    lines += ["", "[[methods]]", 'name = "*"', "", "[[methods]]", 'name = "bspline-nlp"',
+              'label = "bspline-nlp-multistart"', f"starts = {RANDOM_SUITE_NLP_STARTS}"]
     return "\n".join(lines) + "\n"
 
 

@@ -51,11 +51,15 @@ def test_the_convergence_figure_takes_several_optimisers_per_panel(tmp_path):
     seeds = [(evaluations, 3.6 + np.exp(-evaluations / (300 + 50 * s))) for s in range(4)]
     late = [(evaluations, np.r_[np.nan, np.nan, 3.7 + np.exp(-evaluations[2:] / 400)]) for _ in range(3)]
     panel = result_figures.ConvergencePanel("7-segment B-spline", 3.4853, {"bspline-ga": seeds, "other-optimiser": late},
-                                            [("NLP optimum 3.5644 s", 3.5644, style("bspline-nlp"))])
+                                            ("best known 3.5644 s", 3.5644, style("bspline-nlp")))
     alone = result_figures.ConvergencePanel("bspline-uniform", 3.4853, {"bspline-uniform": seeds})
     labels = ["bspline-ga", "other-optimiser", "bspline-uniform", "bspline-nlp"]
     path = result_figures.convergence_figure([panel, alone], {label: style(label) for label in labels},
                                              tmp_path / "convergence.png")
     assert path.is_file()
-    grid, median = result_figures._median_over_seeds(late)
+    grid, (low, median, high) = result_figures.quantiles_over_seeds(late)
     assert np.isnan(median[:2]).all() and np.isfinite(median[2:]).all()  # none feasible yet, then found
+    assert np.all(low[2:] <= median[2:]) and np.all(median[2:] <= high[2:])
+    grid, (low, median, high) = result_figures.quantiles_over_seeds(seeds)
+    np.testing.assert_allclose(median, np.median([best for _, best in seeds], axis=0))
+    assert np.all(low < median) and np.all(median < high)  # four seeds apart: a band

@@ -114,22 +114,31 @@ def test_a_folder_without_results_is_input_error(tmp_path):
 
 
 
-def test_ga_vs_nlp_per_seed_and_against_its_own_polish(tmp_path):
+def test_the_family_against_its_best_known_and_the_ga_against_its_own_polish(tmp_path):
     ga = [_hand("table4", "bspline-ga", s, d, stochastic=True) for s, d in enumerate([3.60, 3.5632, 3.70])]
     ga.append(_hand("table4", "bspline-ga", 3, 3.4, feasible=False, stochastic=True))  # not compared
-    nlp = [_hand("table4", "bspline-nlp", 0, 3.5632)]
+    nlp = [_hand("table4", "bspline-nlp", 0, 3.5640)]
+    cmaes = [_hand("table4", "bspline-cmaes", s, d, stochastic=True) for s, d in enumerate([3.5633, 3.5650, 3.5700])]
     polish = [_hand("table4", "nlp-from-ga", s, d, name="bspline-nlp", options={"init": "ga"}, stochastic=True)
               for s, d in enumerate([3.5632, 3.5632, 3.60])]
-    write_rows(tmp_path, ga + nlp + polish)
+    other = [_hand("table4", "bspline-ga-per-joint", 0, 3.50, name="bspline-ga", options={"per_joint": True})]
+    write_rows(tmp_path, ga + nlp + cmaes + polish + other)
     text = render(tmp_path).read_text()
-    section = text.split("### GA vs NLP: `bspline-ga` against the NLP optimum")[1].split("###")[0]
-    assert "(`bspline-nlp`)" in section
-    assert "table4 s0 +1.03 %, table4 s1 +0.00 %, table4 s2 +3.84 %." in section
-    assert "| 3 | +1.03 % | — |" in section and "| 1/3 |" in section  # pairs, median, no CI of 3; within 0.5 %
-    assert "Sign test over 3 seeds: 2 above 0, 0 below, 1 tied; two-sided p = 0.5: the median excess is not " \
-           "significantly different from 0" in section
-    own = text.split("against its own polish (`nlp-from-ga`)")[1].split("##")[0]
+    section = text.split("### Best known of the family: 7-segment B-spline, one path for all joints")[1].split("###")[0]
+    # the per-joint GA's 3.50 s is not in the one-path family; the shared family's best is the GA's seed 1
+    assert "Best known on `table4`: 3.5632 s, held by `bspline-ga` (seed 1); also reached by `nlp-from-ga`." in section
+    assert "| bspline-ga | 3 | +1.03 % | — | +0.52 % – +2.44 % | +3.84 % | 1/3 | 1 |" in section
+    assert "| bspline-nlp | 1 | +0.02 % |" in section and "| bspline-cmaes | 3 | +0.05 % |" in section
+    assert ("Ranked by median excess over the best known: `nlp-from-ga` +0.00 %, `bspline-nlp` +0.02 %, "
+            "`bspline-cmaes` +0.05 %, `bspline-ga` +1.03 %.") in section
+    assert "has a larger median excess than `bspline-cmaes` (+0.05 %" in section  # the NLPs are not its rivals
+    per_joint = text.split("### Best known of the family: 7-segment B-spline, a path per joint")[1].split("###")[0]
+    assert "Best known on `table4`: 3.5000 s, held by `bspline-ga-per-joint`." in per_joint
+    own = text.split("### GA vs NLP: `bspline-ga` against its own polish (`nlp-from-ga`)")[1].split("##")[0]
     assert "table4 s0 +1.03 %, table4 s1 +0.00 %, table4 s2 +2.78 %." in own
+    assert "| 3 | +1.03 % | — |" in own and "| 1/3 |" in own  # pairs, median, no CI of 3; within 0.5 %
+    assert "Sign test over 3 seeds: 2 above 0, 0 below, 1 tied; two-sided p = 0.5: the median excess is not " \
+           "significantly different from 0" in own
 
 
 def test_two_segment_counts_are_no_curve(tmp_path):

@@ -22,8 +22,15 @@ def test_a_variant_keeps_its_methods_colour_and_differs_in_line_style():
 
 
 def test_an_unknown_method_gets_a_stable_spare_colour():
-    assert style("bspline-cmaes").color in styles.SPARE_COLORS
-    assert style("bspline-cmaes") == style("bspline-cmaes")
+    assert style("my-optimiser").color in styles.SPARE_COLORS
+    assert style("my-optimiser") == style("my-optimiser")
+
+
+def test_every_registered_method_has_its_own_colour():
+    from methods import REGISTRY
+    assert set(REGISTRY) <= set(styles.FAMILY_COLORS)
+    assert len(set(styles.FAMILY_COLORS.values())) == len(styles.FAMILY_COLORS)
+    assert not set(styles.FAMILY_COLORS.values()) & set(styles.SPARE_COLORS)
 
 
 def test_segment_count_variants_are_a_series():
@@ -31,7 +38,7 @@ def test_segment_count_variants_are_a_series():
     assert len(set(colors)) == 6
 
 
-@pytest.mark.parametrize("suite", ["paper", "random", "segments", "quick"])
+@pytest.mark.parametrize("suite", ["paper", "random", "segments", "quick", "robots"])
 def test_every_bundled_suite_draws_its_methods_apart(suite):
     configs = load_suite(suite).methods
     drawn = {(style(c.label, c.name).color, style(c.label, c.name).dashes) for c in configs}

@@ -13,7 +13,7 @@ import pytest
 import methods
 import robots
 from bench.errors import InputError
-from bench.sweep.suite import SUITES_DIR, bundled_suites, load_suite, parse_suite
+from bench.sweep.suite import SUITES_DIR, bundled_suites, default_methods, load_suite, parse_suite
 from bench.sweep.tasks import (DYNAMICS_SUITE_CANDIDATES, DYNAMICS_SUITE_SEED, MARGIN_RAD, MIN_MOVE_RAD,
                                RANDOM_SUITE_TASKS, draw_tasks, dynamics_suite_text, random_suite_text)
 
@@ -51,6 +51,17 @@ def test_default_methods_are_the_registered_ones_except_those_that_opt_out():
     assert "toy-hidden" not in labels and "ruckig" in labels
     assert {m.label: m.stochastic for m in suite.methods}["toy-seeded"] is True
     assert {m.label: m.stochastic for m in suite.methods}["ruckig"] is False
+
+
+def test_a_star_entry_stands_for_every_default_method_beside_variants():
+    text = PAPER_SUITE + '\n[[methods]]\nname = "ruckig"\nlabel = "ruckig-phase"\nsynchronization = "phase"\n' \
+        '\n[[methods]]\nname = "*"\n'
+    suite = parse_suite(text, "s.toml", TOY_REGISTRY)
+    defaults = [m.label for m in parse_suite(PAPER_SUITE, "s.toml", TOY_REGISTRY).methods]
+    assert [m.label for m in suite.methods] == ["ruckig-phase", *defaults]
+    assert "takes no label or options" in _suite_error(text + 'label = "all"\n')
+    assert "'ruckig' appears twice" in _suite_error(PAPER_SUITE + '\n[[methods]]\nname = "ruckig"\n'
+                                                    '\n[[methods]]\nname = "*"\n')
 
 
 def test_start_equal_to_goal_is_a_valid_task():
@@ -292,4 +303,7 @@ def test_random_suite_tasks_are_inside_the_range_and_move_every_joint():
     for q in (q_start, q_goal):
         assert np.all(q >= limits.position_lower + MARGIN_RAD) and np.all(q <= limits.position_upper - MARGIN_RAD)
     assert np.all(np.abs(q_goal - q_start) >= MIN_MOVE_RAD)
-    assert "methods" not in tomllib.loads((SUITES_DIR / "random.toml").read_text())
+    # every registered method with its defaults, and the multi-start NLP
+    labels = [m.label for m in suite.methods]
+    assert labels[:-1] == [m.label for m in default_methods(methods.REGISTRY)]
+    assert labels[-1] == "bspline-nlp-multistart" and suite.methods[-1].options == {"starts": 8}
