@@ -31,11 +31,10 @@ from dataclasses import dataclass
 import cmaes
 import numpy as np
 
-from methods import bspline_ga
+from methods.family_search import BestSoFar, FamilyOptions
 from methods.options import build_options
 from methods.plan import Plan, stationary_plan
 from methods.problem import Problem
-from methods.search_record import BestSoFar
 
 #: a run has stalled when its best duration improved by at most this (relative) over its window
 STALL_TOLERANCE = 1e-6
@@ -44,43 +43,29 @@ STOP_CHECK = 10
 
 
 @dataclass(frozen=True)
-class BSplineCmaesOptions:
+class BSplineCmaesOptions(FamilyOptions):
     """Options of :class:`BSplineCmaesPlanner`.
 
     Attributes
     ----------
-    evaluations : the budget in fitness evaluations (bspline-ga's default is 10,000 too)
     population : individuals per generation of the first run (each restart doubles it)
     sigma : initial step size, in units of the box's width (CMA-ES searches the unit cube)
     restarts : restart with twice the population when a run stalls (IPOP-CMA-ES)
-    time_range, derived_band, shape_range, per_joint, samples, margin : the searched family and its fitness,
-        as :class:`methods.bspline_ga.BSplineGAOptions` (same defaults)
+    evaluations, time_range, derived_band, shape_range, per_joint, samples, margin : the budget,
+        the family and its fitness (:class:`methods.family_search.FamilyOptions`)
     """
 
-    evaluations: int = 10_000
     population: int = 40
     sigma: float = 0.15
     restarts: bool = True
-    time_range: tuple[float, float] = bspline_ga.BSplineGAOptions.time_range
-    derived_band: bool = bspline_ga.BSplineGAOptions.derived_band
-    shape_range: float = bspline_ga.BSplineGAOptions.shape_range
-    per_joint: bool = bspline_ga.BSplineGAOptions.per_joint
-    samples: int = bspline_ga.BSplineGAOptions.samples
-    margin: float = bspline_ga.BSplineGAOptions.margin
-
-
-#: the options that select bspline-ga's family and fitness (handed to its planner)
-FAMILY_OPTIONS = ("time_range", "derived_band", "shape_range", "per_joint", "samples", "margin")
 
 
 class BSplineCmaesPlanner:
     """Time-optimal trajectory by IPOP-CMA-ES over bspline-ga's genes (``bspline-cmaes``).
 
-    ``Plan.stats``: ``history`` (``evaluations`` and ``best_feasible_duration_s`` where the best
-    so far improved and at the last generation, as bspline-ga records them),
-    ``generation_clock_s`` (the optimiser's clock at those entries), ``evaluations``, ``runs``
-    (population and evaluations of every CMA-ES run), and what
-    :func:`methods.bspline_ga.family_plan` adds (genome, dense check ...).
+    ``Plan.stats``: the record of :meth:`methods.family_search.BestSoFar.plan` (history, clock,
+    evaluations, genome, dense check ...) and ``runs``, the population and evaluations of every
+    CMA-ES run.
     """
 
     name = "bspline-cmaes"
@@ -95,7 +80,7 @@ class BSplineCmaesPlanner:
             raise ValueError(f"need evaluations >= 1 and population >= 2, got {o.evaluations} and {o.population}")
         if not 0 < o.sigma <= 1:
             raise ValueError(f"sigma must be in (0, 1] (a fraction of the box), got {o.sigma}")
-        self.family = bspline_ga.BSplineGAPlanner(**{key: getattr(o, key) for key in FAMILY_OPTIONS})
+        self.family = o.family_planner()
 
     def plan(self, problem: Problem, seed: int = 0) -> Plan:
         start = time.perf_counter()
@@ -128,11 +113,9 @@ class BSplineCmaesPlanner:
             if not o.restarts:
                 break
             population, mean = 2 * population, rng.uniform(0.0, 1.0, dimension)
-        found_feasible = record.values is not None
         # with no feasible individual at all, the point of the last mean
-        winner = record.values if found_feasible else low + width * reflect(optimizer.mean[None])[0]
-        stats = {**record.stats(), "runs": runs, "fitness": float(fitness.evaluate(winner[None]).fitness[0])}
-        return bspline_ga.family_plan(problem, fitness, winner, found_feasible, stats, start)
+        fallback = low + width * reflect(optimizer.mean[None])[0]
+        return record.plan(problem, fitness, fallback, {"runs": runs}, start)
 
 
 def ask(optimizer: cmaes.CMA, count: int) -> np.ndarray:

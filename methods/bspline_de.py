@@ -26,43 +26,33 @@ import numpy as np
 from scipy.optimize import differential_evolution
 from scipy.stats import qmc
 
-from methods import bspline_ga
-from methods.bspline_cmaes import FAMILY_OPTIONS
+from methods.family_search import BestSoFar, FamilyOptions
 from methods.options import build_options
 from methods.plan import Plan, stationary_plan
 from methods.problem import Problem
-from methods.search_record import BestSoFar
 
 #: the value DE is given for an individual the fitness's own check rejected (SciPy wants finite values)
 _REJECTED = 1e30
 
 
 @dataclass(frozen=True)
-class BSplineDeOptions:
+class BSplineDeOptions(FamilyOptions):
     """Options of :class:`BSplineDePlanner`.
 
     Attributes
     ----------
-    evaluations : the budget in fitness evaluations (bspline-ga's default is 10,000 too)
     population : individuals per generation
     strategy : SciPy's mutation strategy ("rand1bin": DE/rand/1/bin, "best1bin", ...)
     mutation : differential weight F, or (low, high) for dithering (a new F per generation)
     recombination : crossover probability CR
-    time_range, derived_band, shape_range, per_joint, samples, margin : the searched family and its fitness,
-        as :class:`methods.bspline_ga.BSplineGAOptions` (same defaults)
+    evaluations, time_range, derived_band, shape_range, per_joint, samples, margin : the budget,
+        the family and its fitness (:class:`methods.family_search.FamilyOptions`)
     """
 
-    evaluations: int = 10_000
     population: int = 20
     strategy: str = "rand1bin"
     mutation: tuple[float, float] = (0.5, 1.0)
     recombination: float = 0.9
-    time_range: tuple[float, float] = bspline_ga.BSplineGAOptions.time_range
-    derived_band: bool = bspline_ga.BSplineGAOptions.derived_band
-    shape_range: float = bspline_ga.BSplineGAOptions.shape_range
-    per_joint: bool = bspline_ga.BSplineGAOptions.per_joint
-    samples: int = bspline_ga.BSplineGAOptions.samples
-    margin: float = bspline_ga.BSplineGAOptions.margin
 
 
 #: SciPy's strategies that take one population-sized array of random indices per generation
@@ -73,10 +63,8 @@ STRATEGIES = ("best1bin", "best1exp", "rand1bin", "rand1exp", "rand2bin", "rand2
 class BSplineDePlanner:
     """Time-optimal trajectory by differential evolution over bspline-ga's genes (``bspline-de``).
 
-    ``Plan.stats``: ``history`` (``evaluations`` and ``best_feasible_duration_s`` where the best
-    so far improved and at the last generation, as bspline-ga records them),
-    ``generation_clock_s``, ``evaluations``, ``generations``, and what
-    :func:`methods.bspline_ga.family_plan` adds (genome, dense check ...).
+    ``Plan.stats``: the record of :meth:`methods.family_search.BestSoFar.plan` and ``generations``
+    (SciPy's ``maxiter``).
     """
 
     name = "bspline-de"
@@ -95,7 +83,7 @@ class BSplineDePlanner:
         if not (0 <= o.mutation[0] <= o.mutation[1] < 2) or not 0 <= o.recombination <= 1:
             raise ValueError(f"need 0 <= mutation low <= high < 2 and 0 <= recombination <= 1, got {o.mutation} "
                              f"and {o.recombination}")
-        self.family = bspline_ga.BSplineGAPlanner(**{key: getattr(o, key) for key in FAMILY_OPTIONS})
+        self.family = o.family_planner()
 
     def plan(self, problem: Problem, seed: int = 0) -> Plan:
         start = time.perf_counter()
@@ -118,8 +106,4 @@ class BSplineDePlanner:
                                maxiter=generations, init=initial, mutation=mutation,
                                recombination=o.recombination, tol=0.0, atol=0.0, polish=False, rng=rng,
                                updating="deferred", vectorized=True)
-        found_feasible = record.values is not None
-        winner = record.values if found_feasible else initial[0]
-        stats = {**record.stats(), "generations": generations,
-                 "fitness": float(fitness.evaluate(winner[None]).fitness[0])}
-        return bspline_ga.family_plan(problem, fitness, winner, found_feasible, stats, start)
+        return record.plan(problem, fitness, initial[0], {"generations": generations}, start)

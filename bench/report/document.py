@@ -499,7 +499,7 @@ class _Report:
                 rows = [[task, md.seconds(h.duration_s), f"{h.label}" + (f" s{h.seed}" if self._stochastic(h.label) else "")]
                         for task, h in holders.items() if h is not None]
                 lines += [f"<details><summary>Best known per task ({len(rows)} tasks)</summary>", "",
-                          md.table(["task", "best known (s)", "held by"], rows), "", "</details>", ""]
+                          md.table(["task", "best known (s)", "held by"], rows, "lrl"), "", "</details>", ""]
             table, ranking = [], []
             for label in optimisers:
                 excess = excess_over_best_known(results, label)
