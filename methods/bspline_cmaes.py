@@ -33,7 +33,7 @@ import numpy as np
 
 from methods.family_search import BestSoFar, FamilyOptions
 from methods.options import build_options
-from methods.plan import Plan, stationary_plan
+from methods.plan import Plan, PlanStatus, stationary_plan
 from methods.problem import Problem
 
 #: a run has stalled when its best duration improved by at most this (relative) over its window
@@ -86,6 +86,8 @@ class BSplineCmaesPlanner:
         start = time.perf_counter()
         if problem.is_stationary:
             return stationary_plan(problem, start)
+        if message := self.family.refusal(problem):
+            return Plan(None, time.perf_counter() - start, PlanStatus.FAILED, {}, message)
         rng = np.random.default_rng(seed)
         layout, fitness = self.family.search_space(problem, rng)
         low, width = layout.low, layout.high - layout.low

@@ -28,7 +28,7 @@ from scipy.stats import qmc
 
 from methods.family_search import BestSoFar, FamilyOptions
 from methods.options import build_options
-from methods.plan import Plan, stationary_plan
+from methods.plan import Plan, PlanStatus, stationary_plan
 from methods.problem import Problem
 
 #: the value DE is given for an individual the fitness's own check rejected (SciPy wants finite values)
@@ -89,6 +89,8 @@ class BSplineDePlanner:
         start = time.perf_counter()
         if problem.is_stationary:
             return stationary_plan(problem, start)
+        if message := self.family.refusal(problem):
+            return Plan(None, time.perf_counter() - start, PlanStatus.FAILED, {}, message)
         rng = np.random.default_rng(seed)
         layout, fitness = self.family.search_space(problem, rng)
         o = self.options

@@ -103,3 +103,15 @@ def test_reflection_folds_every_point_into_the_unit_cube():
 def test_bad_options_are_rejected(options, words):
     with pytest.raises(ValueError, match=words):
         BSplineCmaesPlanner(**options)
+
+
+def test_under_torque_limits_the_winner_holds_them_and_gravity_at_rest_fails(robot, dynamics_problem):
+    """bspline-ga's fitness slows every individual onto the torques; its refusal is CMA-ES's too."""
+    from methods import PlanStatus, Problem
+    plan = BSplineCmaesPlanner(**SMALL).plan(dynamics_problem, seed=1)
+    verdict = judge(dynamics_problem, plan.trajectory)
+    assert verdict.feasible, verdict.reasons
+    assert verdict.max_ratio["torque"] <= 1 + 1e-3
+    weak = Problem(robot, dynamics_problem.q_start, dynamics_problem.q_goal, torque=[133.0, 1.0, 133.0, 13.5, 13.5, 13.5])
+    refused = BSplineCmaesPlanner(**SMALL).plan(weak)
+    assert refused.status is PlanStatus.FAILED and "at the start" in refused.message

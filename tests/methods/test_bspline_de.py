@@ -56,3 +56,10 @@ def test_the_budget_holds_and_the_history_is_the_best_so_far(paper_problem, eval
 def test_bad_options_are_rejected(options, words):
     with pytest.raises(ValueError, match=words):
         BSplineDePlanner(**options)
+
+
+def test_gravity_over_a_limit_at_rest_is_a_failed_plan(robot, dynamics_problem):
+    from methods import PlanStatus, Problem
+    weak = Problem(robot, dynamics_problem.q_start, dynamics_problem.q_goal, torque=[133.0, 1.0, 133.0, 13.5, 13.5, 13.5])
+    plan = BSplineDePlanner(**SMALL).plan(weak)
+    assert plan.status is PlanStatus.FAILED and "at the start" in plan.message
