@@ -25,15 +25,14 @@ a field of :class:`BSplineCmaesOptions`. Measurements: ``docs/methods.md#bspline
 from __future__ import annotations
 
 import math
-import time
 from dataclasses import dataclass
 
 import cmaes
 import numpy as np
 
-from methods.family_search import BestSoFar, FamilyOptions
+from methods.family_search import BestSoFar, FamilyOptions, search
 from methods.options import build_options
-from methods.plan import Plan, PlanStatus, stationary_plan
+from methods.plan import Plan
 from methods.problem import Problem
 
 #: a run has stalled when its best duration improved by at most this (relative) over its window
@@ -83,17 +82,14 @@ class BSplineCmaesPlanner:
         self.family = o.family_planner()
 
     def plan(self, problem: Problem, seed: int = 0) -> Plan:
-        start = time.perf_counter()
-        if problem.is_stationary:
-            return stationary_plan(problem, start)
-        if message := self.family.refusal(problem):
-            return Plan(None, time.perf_counter() - start, PlanStatus.FAILED, {}, message)
-        rng = np.random.default_rng(seed)
-        layout, fitness = self.family.search_space(problem, rng)
+        return search(self.family, problem, seed, self._optimise)
+
+    def _optimise(self, layout, fitness, record: BestSoFar, rng: np.random.Generator) -> tuple[np.ndarray, dict]:
+        """IPOP-CMA-ES in the unit cube over ``layout``'s box until the budget is spent (the
+        ``optimise`` of :func:`methods.family_search.search`)."""
         low, width = layout.low, layout.high - layout.low
         o = self.options
         dimension = len(low)
-        record = BestSoFar(start)
         runs, population = [], o.population
         mean = rng.uniform(0.0, 1.0, dimension)  # not the box's centre: its uniform time law is a saddle
         while record.evaluations < o.evaluations:
@@ -116,8 +112,7 @@ class BSplineCmaesPlanner:
                 break
             population, mean = 2 * population, rng.uniform(0.0, 1.0, dimension)
         # with no feasible individual at all, the point of the last mean
-        fallback = low + width * reflect(optimizer.mean[None])[0]
-        return record.plan(problem, fitness, fallback, {"runs": runs}, start)
+        return low + width * reflect(optimizer.mean[None])[0], {"runs": runs}
 
 
 def ask(optimizer: cmaes.CMA, count: int) -> np.ndarray:

@@ -19,16 +19,15 @@ field of :class:`BSplineDeOptions`. Measurements: ``docs/methods.md#bspline-cmae
 
 from __future__ import annotations
 
-import time
 from dataclasses import dataclass
 
 import numpy as np
 from scipy.optimize import differential_evolution
 from scipy.stats import qmc
 
-from methods.family_search import BestSoFar, FamilyOptions
+from methods.family_search import BestSoFar, FamilyOptions, search
 from methods.options import build_options
-from methods.plan import Plan, PlanStatus, stationary_plan
+from methods.plan import Plan
 from methods.problem import Problem
 
 #: the value DE is given for an individual the fitness's own check rejected (SciPy wants finite values)
@@ -86,15 +85,12 @@ class BSplineDePlanner:
         self.family = o.family_planner()
 
     def plan(self, problem: Problem, seed: int = 0) -> Plan:
-        start = time.perf_counter()
-        if problem.is_stationary:
-            return stationary_plan(problem, start)
-        if message := self.family.refusal(problem):
-            return Plan(None, time.perf_counter() - start, PlanStatus.FAILED, {}, message)
-        rng = np.random.default_rng(seed)
-        layout, fitness = self.family.search_space(problem, rng)
+        return search(self.family, problem, seed, self._optimise)
+
+    def _optimise(self, layout, fitness, record: BestSoFar, rng: np.random.Generator) -> tuple[np.ndarray, dict]:
+        """SciPy's differential evolution over ``layout``'s box for the budget's generations (the
+        ``optimise`` of :func:`methods.family_search.search`)."""
         o = self.options
-        record = BestSoFar(start)
 
         def objective(columns: np.ndarray) -> np.ndarray:  # (genes, pop) -> (pop,): SciPy's vectorised form
             values = np.ascontiguousarray(columns.T)
@@ -108,4 +104,4 @@ class BSplineDePlanner:
                                maxiter=generations, init=initial, mutation=mutation,
                                recombination=o.recombination, tol=0.0, atol=0.0, polish=False, rng=rng,
                                updating="deferred", vectorized=True)
-        return record.plan(problem, fitness, initial[0], {"generations": generations}, start)
+        return initial[0], {"generations": generations}

@@ -392,13 +392,26 @@ class BSplineGAPlanner:
         return layout, PenaltyFitness(problem, layout, self.options)
 
     def plan(self, problem: Problem, seed: int = 0) -> Plan:
-        start = time.perf_counter()
+        return self.search(problem, seed, self._run_ga)
+
+    def search(self, problem: Problem, seed: int, optimise) -> Plan:
+        """The plan of an optimiser over this planner's genes: a stationary problem and
+        :meth:`refusal` answered first, then the search space (:meth:`search_space`) drawn from
+        ``seed`` and handed to ``optimise(problem, layout, fitness, rng, started) -> Plan`` (the GA's own, or
+        ``bspline-cmaes``' and ``bspline-de``'s through :func:`methods.family_search.search`);
+        ``started`` is the ``time.perf_counter()`` of the plan's start."""
+        started = time.perf_counter()
         if problem.is_stationary:
-            return stationary_plan(problem, start)
+            return stationary_plan(problem, started)
         if message := self.refusal(problem):
-            return Plan(None, time.perf_counter() - start, PlanStatus.FAILED, {}, message)
+            return Plan(None, time.perf_counter() - started, PlanStatus.FAILED, {}, message)
         rng = np.random.default_rng(seed)
         layout, fitness = self.search_space(problem, rng)
+        return optimise(problem, layout, fitness, rng, started)
+
+    def _run_ga(self, problem: Problem, layout, fitness: "PenaltyFitness", rng: np.random.Generator,
+                started: float) -> Plan:
+        """The GA over ``layout``'s box, its winner rebuilt by :func:`family_plan`."""
         result = ga.run(fitness, layout.low, layout.high, self.settings, rng)
         found_feasible = result.best_feasible_values is not None
         stats = {
@@ -412,7 +425,7 @@ class BSplineGAPlanner:
             "fitness": result.best_feasible_fitness if found_feasible else result.best_fitness,
         }
         winner = result.best_feasible_values if found_feasible else result.best_values
-        return family_plan(problem, fitness, winner, found_feasible, stats, start)
+        return family_plan(problem, fitness, winner, found_feasible, stats, started)
 
 
 def time_genes_range(problem: Problem, time_range, derived: bool = False) -> tuple[float, float]:

@@ -1,6 +1,6 @@
 """What the optimisers over bspline-ga's genes share besides the GA's own code (``bspline-cmaes``,
 ``bspline-de``): the options that select the family and its fitness (:class:`FamilyOptions`), and
-the best-so-far record (:class:`BestSoFar`).
+the best-so-far record (:class:`BestSoFar`), and the plan around the optimiser (:func:`search`).
 
 The record accounts every evaluated batch, keeps the best individual the fitness's own check
 accepted and writes the convergence history under bspline-ga's keys (``evaluations``,
@@ -15,6 +15,7 @@ from __future__ import annotations
 import dataclasses
 import math
 import time
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -45,6 +46,25 @@ class FamilyOptions:
         return bspline_ga.BSplineGAPlanner(**{field.name: getattr(self, field.name)
                                               for field in dataclasses.fields(FamilyOptions)
                                               if field.name != "evaluations"})
+
+
+def search(family: bspline_ga.BSplineGAPlanner, problem: Problem, seed: int, optimise: Callable) -> Plan:
+    """The plan of one optimiser over ``family``'s genes (:meth:`~methods.bspline_ga.BSplineGAPlanner.search`:
+    the stationary case, the refusal, the search space from ``seed``), its best so far rebuilt by
+    :meth:`BestSoFar.plan`.
+
+    Parameters
+    ----------
+    optimise : ``optimise(layout, fitness, record, rng) -> (fallback, stats)``: spends the budget,
+        accounting every evaluated batch in ``record`` (:class:`BestSoFar`); ``fallback``
+        (genes,) decoded genes to return when nothing was feasible, ``stats`` its own figures
+    """
+    def run(problem: Problem, layout, fitness, rng: np.random.Generator, started: float) -> Plan:
+        record = BestSoFar(started)
+        fallback, stats = optimise(layout, fitness, record, rng)
+        return record.plan(problem, fitness, fallback, stats)
+
+    return family.search(problem, seed, run)
 
 
 class BestSoFar:
@@ -89,13 +109,13 @@ class BestSoFar:
         self._durations.append(self.duration)
         self._clock.append(round(time.perf_counter() - self.started, 6))
 
-    def plan(self, problem: Problem, fitness, fallback: np.ndarray, stats: dict, started: float) -> Plan:
+    def plan(self, problem: Problem, fitness, fallback: np.ndarray, stats: dict) -> Plan:
         """The plan of the best individual (``fallback``, decoded genes, when none was feasible), by
         :func:`methods.bspline_ga.family_plan`; ``stats`` (the optimiser's own) join the record's."""
         found = self.values is not None
         winner = self.values if found else fallback
         stats = {**self.stats(), **stats, "fitness": float(fitness.evaluate(winner[None]).fitness[0])}
-        return bspline_ga.family_plan(problem, fitness, winner, found, stats, started)
+        return bspline_ga.family_plan(problem, fitness, winner, found, stats, self.started)
 
     def stats(self) -> dict:
         """``history`` ({evaluations, best_feasible_duration_s}), ``generation_clock_s`` (s since
