@@ -650,7 +650,8 @@ class _Report:
                 "interquartile range (band) of every optimiser, one panel per parametrisation. A B-spline family's "
                 "panel shows the excess over the family's best known duration (judged, over every method and seed "
                 "of the sweep; dotted, in its holder's colour), on an axis linear within 0.01 % and logarithmic "
-                "beyond, with the certified bound (dashed) below it; a panel of its own shows the gap to the bound. "
+                "beyond, with the certified bound (dashed) below it (the axis below 0 is compressed: the bound's "
+                "tick gives its excess); a panel of its own shows the gap to the bound. "
                 "An optimiser's curve is its own bookkeeping, with the same margin as its judged result (its check "
                 "can accept a motion the judge rejects: bspline-ga-paper's jump from rest); the judged results are "
                 "in the tables above.*", ""]

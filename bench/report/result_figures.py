@@ -162,8 +162,8 @@ _EXCESS_TICKS = (0, 0.01, 0.03, 0.1, 0.3, 1, 3, 10, 30, 100, 300)
 def convergence_figure(panels: list[ConvergencePanel], styles: dict[str, Style], path: Path) -> Path:
     """Every optimiser's best so far against evaluations (log): the median over seeds (line) and
     their interquartile range (band); one panel per parametrisation. A panel with a best known
-    (a B-spline family's) draws the excess over it (%, symmetric log: linear within 0.01 %, so
-    the differences that decide between optimisers show), with the bound as the line below 0;
+    (a B-spline family's) draws the excess over it (%, linear within 0.01 %, log beyond, so the
+    differences that decide between optimisers show), with the bound as the line a short way below 0;
     the families take the first row, wide, and the panels without one (the gap to the bound, %,
     linear to 1 %, log above) share the row below."""
     families = [panel for panel in panels if panel.best_known]
@@ -229,15 +229,42 @@ def _legend_columns(panel: ConvergencePanel) -> int:
 
 
 def _excess_scale(ax, bound_percent: float, top_percent: float) -> None:
-    """The excess over the best known (%) on ``ax``'s y axis: symmetric log, linear within
-    :data:`EXCESS_LINEAR_PERCENT`, from just below the bound's (negative) excess to the top."""
-    ax.set_yscale("symlog", linthresh=EXCESS_LINEAR_PERCENT, linscale=0.6)
+    """The excess over the best known (%) on ``ax``'s y axis: linear within
+    :data:`EXCESS_LINEAR_PERCENT` of 0, logarithmic beyond; below 0 linear again, compressed so that
+    the bound's (negative) excess sits a short way under 0 (:func:`_excess_transform`)."""
+    ax.set_yscale("function", functions=_excess_transform(bound_percent))
     limit = max(top_percent, 0.1) * 1.3
-    ax.set_ylim(bound_percent * 1.25, limit)
+    ax.set_ylim(min(bound_percent, -EXCESS_LINEAR_PERCENT) * 1.25, limit)
     ticks = [round(bound_percent, 2)] + [tick for tick in _EXCESS_TICKS if tick <= limit]
     ax.yaxis.set_major_locator(FixedLocator(ticks))
     ax.yaxis.set_minor_locator(NullLocator())
     ax.yaxis.set_major_formatter(FuncFormatter(lambda value, _: f"{value:g}"))
+
+
+#: axis units (decades) of the linear part above 0, and from 0 down to the bound
+_EXCESS_LINEAR_UNITS = 0.6
+
+
+def _excess_transform(bound_percent: float):
+    """(forward, inverse) of the excess axis, % -> axis units: linear on [0, L] (L =
+    :data:`EXCESS_LINEAR_PERCENT`) onto [0, 0.6], one unit per decade above L, and below 0
+    linear with the bound's excess at -0.6, so the empty space between 0 and the bound stays
+    small whatever the family's gap to the bound."""
+    low, units = EXCESS_LINEAR_PERCENT, _EXCESS_LINEAR_UNITS
+    below = units / max(abs(bound_percent), low)
+
+    def forward(y):
+        y = np.asarray(y, dtype=float)
+        above = np.where(y <= low, y / low * units, units + np.log10(np.maximum(y, low) / low))
+        return np.where(y < 0, y * below, above)
+
+    def inverse(u):
+        u = np.asarray(u, dtype=float)
+        with np.errstate(over="ignore"):
+            above = np.where(u <= units, u / units * low, low * 10.0 ** (np.minimum(u, 300.0) - units))
+        return np.where(u < 0, u / below, above)
+
+    return forward, inverse
 
 
 def quantiles_over_seeds(seeds: list[tuple[np.ndarray, np.ndarray]]) -> tuple[np.ndarray, tuple]:

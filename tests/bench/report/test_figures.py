@@ -63,3 +63,13 @@ def test_the_convergence_figure_takes_several_optimisers_per_panel(tmp_path):
     grid, (low, median, high) = result_figures.quantiles_over_seeds(seeds)
     np.testing.assert_allclose(median, np.median([best for _, best in seeds], axis=0))
     assert np.all(low < median) and np.all(median < high)  # four seeds apart: a band
+
+
+def test_the_excess_axis_keeps_the_bound_a_short_way_below_zero():
+    """Linear within 0.01 % of 0, a decade per unit beyond, and the bound's excess at -0.6 units
+    whatever the family's gap; the inverse undoes it."""
+    forward, inverse = result_figures._excess_transform(-2.22)
+    y = np.array([-2.22, -1.0, 0.0, 0.005, 0.01, 0.1, 10.0])
+    np.testing.assert_allclose(forward(y), [-0.6, -0.6 / 2.22, 0.0, 0.3, 0.6, 1.6, 3.6])
+    np.testing.assert_allclose(inverse(forward(y)), y)
+    assert result_figures._excess_transform(-40.0)[0](np.array([-40.0]))[0] == -0.6
