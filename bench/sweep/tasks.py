@@ -24,7 +24,7 @@ RANDOM_SUITE_TASKS = 50
 #: seeds per stochastic method in the random suite
 RANDOM_SUITE_SEEDS = 5
 #: the starts of the random suite's multi-start NLP (the uniform start and random ones per seed)
-RANDOM_SUITE_NLP_STARTS = 8
+RANDOM_SUITE_NLP_STARTS = 4
 #: distance kept from either end of each joint's range, rad
 MARGIN_RAD = np.deg2rad(10.0)
 #: every joint moves at least this far, rad

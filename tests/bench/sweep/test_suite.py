@@ -15,7 +15,8 @@ import robots
 from bench.errors import InputError
 from bench.sweep.suite import SUITES_DIR, bundled_suites, default_methods, load_suite, parse_suite
 from bench.sweep.tasks import (DYNAMICS_SUITE_CANDIDATES, DYNAMICS_SUITE_SEED, MARGIN_RAD, MIN_MOVE_RAD,
-                               RANDOM_SUITE_TASKS, draw_tasks, dynamics_suite_text, random_suite_text)
+                               RANDOM_SUITE_NLP_STARTS, RANDOM_SUITE_TASKS, draw_tasks, dynamics_suite_text,
+                               random_suite_text)
 
 from harness_helpers import PAPER_SUITE, TOY_REGISTRY
 from robots.transforms import rpy_of
@@ -306,4 +307,4 @@ def test_random_suite_tasks_are_inside_the_range_and_move_every_joint():
     # every registered method with its defaults, and the multi-start NLP
     labels = [m.label for m in suite.methods]
     assert labels[:-1] == [m.label for m in default_methods(methods.REGISTRY)]
-    assert labels[-1] == "bspline-nlp-multistart" and suite.methods[-1].options == {"starts": 8}
+    assert labels[-1] == "bspline-nlp-multistart" and suite.methods[-1].options == {"starts": RANDOM_SUITE_NLP_STARTS}
