@@ -197,7 +197,8 @@ def run_against(revision: str, folder: Path | None = None, methods: list[str] | 
 
 def _plan(answers: dict, specs: list[dict], chosen: list[str] | None) -> dict:
     """What to time: {tasks: [{label, old, new}] (None or why that side cannot state the task),
-    pairs: [(task, method, the sides that have the method and can state the task)]}.
+    pairs: [(task, method, the sides that have the method and can state the task)], without the
+    methods a task skips (:attr:`bench.perf.tasks.PerfTask.skip`)}.
 
     Raises
     ------
@@ -214,9 +215,10 @@ def _plan(answers: dict, specs: list[dict], chosen: list[str] | None) -> dict:
         every = list(dict.fromkeys(chosen))
     tasks = [{"label": spec["label"], **{side: answers[side]["tasks"][spec["label"]] for side in SIDES}}
              for spec in specs]
+    skip = {task.label: task.skip for task in GATE_TASKS}
     pairs = [(task["label"], method, tuple(side for side in SIDES
                                            if task[side] is None and method in registries[side]))
-             for task in tasks for method in every]
+             for task in tasks for method in every if method not in skip.get(task["label"], ())]
     return {"tasks": tasks, "pairs": [pair for pair in pairs if pair[2]]}
 
 

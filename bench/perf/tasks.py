@@ -23,10 +23,13 @@ class PerfTask:
     ----------
     suite : name of a bundled suite (``bench/suites/<suite>.toml``)
     task : name of one of its tasks
+    skip : methods ``perf --against`` does not time on this task (their code path there is
+        another method's, timed on it)
     """
 
     suite: str
     task: str
+    skip: tuple[str, ...] = ()
 
     @property
     def label(self) -> str:
@@ -54,8 +57,10 @@ class PerfTask:
 #: the paper's task (sec. 6.2, Table 4): what ``trajbench perf`` times
 PAPER_TASK = PerfTask("paper", "table4")
 
-#: the dynamics suite's paper task: torque limits and a payload (the torque-aware code paths)
-DYNAMICS_TASK = PerfTask("dynamics", "table4")
+#: the dynamics suite's paper task: torque limits and a payload (the torque-aware code paths);
+#: bspline-cmaes and bspline-de evaluate bspline-ga's fitness, whose torque path bspline-ga times
+#: here (the two would add 3.5 s per round and side, the gate's longest step)
+DYNAMICS_TASK = PerfTask("dynamics", "table4", skip=("bspline-cmaes", "bspline-de"))
 
 #: the tasks ``trajbench perf --against`` times every method on, in this order
 GATE_TASKS: tuple[PerfTask, ...] = (PAPER_TASK, DYNAMICS_TASK)

@@ -143,3 +143,14 @@ def test_every_gate_task_rebuilds_the_same_problem_from_its_spec():
         assert spec["label"] == task.label
         for key in ("q_start", "q_goal", "velocity", "acceleration", "jerk"):
             assert getattr(rebuilt, key).tolist() == getattr(problem, key).tolist()
+
+
+def test_the_gate_times_cmaes_and_de_on_the_paper_task_only():
+    """Their fitness is bspline-ga's: its torque path is timed by bspline-ga on the dynamics task."""
+    from bench.perf.side_by_side import _plan
+    from bench.perf.tasks import GATE_TASKS
+
+    names = ["bspline-ga", "bspline-cmaes", "bspline-de"]
+    answers = {side: {"methods": names, "tasks": {task.label: None for task in GATE_TASKS}} for side in ("old", "new")}
+    pairs = {(task, method) for task, method, _ in _plan(answers, [task.spec() for task in GATE_TASKS], None)["pairs"]}
+    assert pairs == {("paper/table4", name) for name in names} | {("dynamics/table4", "bspline-ga")}
