@@ -26,14 +26,17 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
-import cmaes
 import numpy as np
 
 from methods.family_search import BestSoFar, FamilyOptions, search
 from methods.options import build_options
 from methods.plan import Plan
 from methods.problem import Problem
+
+if TYPE_CHECKING:
+    import cmaes
 
 #: a run has stalled when its best duration improved by at most this (relative) over its window
 STALL_TOLERANCE = 1e-6
@@ -87,6 +90,9 @@ class BSplineCmaesPlanner:
     def _optimise(self, layout, fitness, record: BestSoFar, rng: np.random.Generator) -> tuple[np.ndarray, dict]:
         """IPOP-CMA-ES in the unit cube over ``layout``'s box until the budget is spent (the
         ``optimise`` of :func:`methods.family_search.search`)."""
+        import cmaes  # here, not at the top: it imports scipy.stats (~1 s), which every process
+        # importing methods would pay (sweep and Dask workers, restarted ones too)
+
         low, width = layout.low, layout.high - layout.low
         o = self.options
         dimension = len(low)
@@ -115,7 +121,7 @@ class BSplineCmaesPlanner:
         return low + width * reflect(optimizer.mean[None])[0], {"runs": runs}
 
 
-def ask(optimizer: cmaes.CMA, count: int) -> np.ndarray:
+def ask(optimizer: "cmaes.CMA", count: int) -> np.ndarray:
     """``count`` samples of ``optimizer`` at once: the same numbers as ``count`` calls of its
     ``ask()`` (an optimizer without bounds draws one standard normal vector per call from its
     RandomState, in order), in one matrix product instead of ``count`` Python calls.

@@ -22,8 +22,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.optimize import differential_evolution
-from scipy.stats import qmc
 
 from methods.family_search import BestSoFar, FamilyOptions, search
 from methods.options import build_options
@@ -90,6 +88,9 @@ class BSplineDePlanner:
     def _optimise(self, layout, fitness, record: BestSoFar, rng: np.random.Generator) -> tuple[np.ndarray, dict]:
         """SciPy's differential evolution over ``layout``'s box for the budget's generations (the
         ``optimise`` of :func:`methods.family_search.search`)."""
+        from scipy.optimize import differential_evolution  # here: scipy.stats (qmc) takes ~1 s to
+        from scipy.stats import qmc  # import, which every process importing methods would pay
+
         o = self.options
 
         def objective(columns: np.ndarray) -> np.ndarray:  # (genes, pop) -> (pop,): SciPy's vectorised form
