@@ -7,6 +7,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from robots import Inertial, Robot
+from robots.clearance import Clearance
 from robots.dynamics import InverseDynamics, payload_inertial
 
 #: the keys of a payload given as a mapping, and their defaults (a point mass at the flange)
@@ -41,6 +42,8 @@ class Problem:
         Iyz) kg m^2}`` (centre of mass in the flange frame, inertia about it in flange axes; com
         and inertia default to zero: a point mass at the flange), or an :class:`robots.Inertial`
         in the flange frame. It is welded to the flange and counts wherever torques do.
+    obstacles : iterable of ``robots.geometry.Box`` / ``Sphere`` in the robot's base frame
+        (default none); the robot must then have a collision model
 
     Attributes
     ----------
@@ -51,7 +54,8 @@ class Problem:
     ------
     ValueError
         naming the field, for a wrong length, a non-finite entry, a limit <= 0, a start or
-        goal outside the joint range, or a payload no rigid body has.
+        goal outside the joint range, a payload no rigid body has, obstacles for a robot without
+        a collision model, or a start or goal in collision.
     """
 
     robot: Robot
@@ -62,9 +66,10 @@ class Problem:
     jerk: np.ndarray
     torque: np.ndarray | None
     payload: Inertial | None
+    obstacles: tuple
 
     def __init__(self, robot: Robot, q_start, q_goal, velocity=None, acceleration=None, jerk=None,
-                 torque=None, payload=None):
+                 torque=None, payload=None, obstacles=()):
         dof = robot.dof
         limits = robot.limits
         fields = {
@@ -92,6 +97,30 @@ class Problem:
         object.__setattr__(self, "robot", robot)
         for name, value in fields.items():
             object.__setattr__(self, name, value)
+        object.__setattr__(self, "obstacles", tuple(obstacles))
+        object.__setattr__(self, "_clearance", None)
+        if self.obstacles:
+            self._check_ends_free()
+
+    @property
+    def clearance(self) -> Clearance | None:
+        """The robot's collision model among the obstacles (None without obstacles)."""
+        if self.obstacles and self._clearance is None:
+            if self.robot.collision is None:
+                raise ValueError(f"obstacles: robot {self.robot.name!r} has no collision model (capsules and "
+                                 "spheres), so it cannot plan around obstacles; a robot file names one with "
+                                 "collision_urdf = \"...\" (the Panda has one)")
+            object.__setattr__(self, "_clearance", Clearance(self.robot, self.obstacles))
+        return self._clearance
+
+    def _check_ends_free(self) -> None:
+        for name in ("q_start", "q_goal"):
+            distance, nearest = self.clearance.distances(getattr(self, name)[None])
+            capsule = int(distance[0].argmin())
+            if distance[0, capsule] < 0:
+                obstacle = self.clearance.obstacles.name(nearest[0, capsule])
+                raise ValueError(f"{name}: in collision: {self.robot.collision.names[capsule]} penetrates obstacle "
+                                 f"{obstacle!r} by {-1000 * distance[0, capsule]:.3g} mm")
 
     @property
     def dof(self) -> int:

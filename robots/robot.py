@@ -8,6 +8,7 @@ import numpy as np
 
 from robots import ik, numeric_ik
 from robots.chain import SerialChain
+from robots.collision import CollisionModel
 from robots.dh import DHTable
 from robots.dynamics import InverseDynamics
 from robots.ik import IKResult
@@ -35,6 +36,8 @@ class Robot:
         from the chain)
     sources : limit name -> where its numbers come from (for reports)
     assumed : names of the limits that are assumptions, not published by the vendor
+    collision : CollisionModel (capsules on the chain's links), or None: then the robot cannot
+        plan around obstacles
     """
 
     name: str
@@ -45,6 +48,7 @@ class Robot:
     source_urdf: str | None = field(default=None, repr=False)
     sources: dict = field(default_factory=dict, repr=False)
     assumed: tuple = ()
+    collision: CollisionModel | None = field(default=None, repr=False)
 
     def __post_init__(self):
         sign = np.ones(self.chain.dof) if self.controller_sign is None else np.array(self.controller_sign, dtype=float)

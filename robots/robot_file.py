@@ -10,6 +10,7 @@ jerk = [500, 500, 500, 500, 500, 500]   # rad/s^3
 # position_lower, position_upper (rad), velocity (rad/s), torque (N m): from the URDF's
 # <limit>; a list given here replaces the URDF's
 assumed = ["acceleration", "jerk"]      # optional: limits that are assumptions
+collision_urdf = "my_arm_collision.urdf"  # optional: capsules and spheres for obstacles
 [sources]                               # optional: where each limit comes from, for reports
 acceleration = "..."
 ```
@@ -31,6 +32,7 @@ from pathlib import Path
 
 import numpy as np
 
+from robots.collision import read_collision_model
 from robots.limits import Limits
 from robots.robot import Robot
 from robots.urdf_reader import UrdfError, read_urdf
@@ -42,7 +44,8 @@ LIMIT_UNITS = {"position_lower": "rad", "position_upper": "rad", "velocity": "ra
 REQUIRED_LIMITS = ("position_lower", "position_upper", "velocity", "acceleration", "jerk")
 #: what ``sources`` and ``assumed`` may name
 SOURCE_NAMES = ("position", "velocity", "acceleration", "jerk", "torque")
-_KEYS = ("name", "description", "urdf", "base_link", "flange_link", *LIMIT_UNITS, "assumed", "sources")
+_KEYS = ("name", "description", "urdf", "base_link", "flange_link", *LIMIT_UNITS, "assumed", "collision_urdf",
+         "sources")
 _PACKAGE = "package://"
 
 
@@ -106,7 +109,24 @@ def load_robot_file(path) -> Robot:
     if not isinstance(assumed, list) or any(item not in SOURCE_NAMES for item in assumed):
         fail(f"assumed: expected a list of limit names ({', '.join(SOURCE_NAMES)}), got {assumed!r}", "assumed")
     return Robot(name=name, chain=arm.chain, limits=Limits(**values), source_urdf=urdf_text,
-                 sources=sources, assumed=tuple(assumed))
+                 sources=sources, assumed=tuple(assumed), collision=_collision_model(data, path, arm.chain, fail))
+
+
+def _collision_model(data: dict, path: Path, chain, fail):
+    """The collision model ``collision_urdf`` names, or None."""
+    value = data.get("collision_urdf")
+    if value is None:
+        return None
+    if not isinstance(value, str) or not value:
+        fail(f"collision_urdf: expected a non-empty string, got {value!r}", "collision_urdf")
+    collision_path = _urdf_path(value, path.parent, lambda message: fail(f"collision_urdf: {message}", "collision_urdf"))
+    try:
+        return read_collision_model(collision_path.read_text(encoding="utf-8"), chain, str(collision_path))
+    except (OSError, UnicodeDecodeError) as error:
+        fail(f"collision_urdf: cannot read {collision_path}: {getattr(error, 'strerror', None) or error}",
+             "collision_urdf")
+    except UrdfError as error:
+        fail(f"collision_urdf: {error}", "collision_urdf")
 
 
 def _urdf_path(value: str, folder: Path, fail) -> Path:

@@ -6,6 +6,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from bench.judge.collision import check_collision
 from bench.judge.kinematic import BOUNDARY_NAMES, RATIO_NAMES, check_boundary, check_samples
 from bench.judge.sampling import (CHUNK_SAMPLES, Unusable, evaluate_checked, read_breakpoints, read_duration,
                                   resolution, sample_times)
@@ -14,7 +15,8 @@ from methods.problem import Problem
 from methods.trajectory import Trajectory
 
 #: every constraint name that can appear in ``Verdict.violated``, in report order
-CONSTRAINTS = ("evaluation", "boundary", "position", "velocity", "acceleration", "jerk", "torque", "consistency")
+CONSTRAINTS = ("evaluation", "boundary", "position", "collision", "velocity", "acceleration", "jerk", "torque",
+               "consistency")
 
 
 def task_checks(problem: Problem) -> list:
@@ -43,6 +45,10 @@ class Verdict:
         ``|qdd| / acceleration limit``); None values where the trajectory could not be evaluated
     reasons : list of str, what failed, in words, with the joint (1-based) and the time
     violated : tuple of the violated constraint names, from :data:`CONSTRAINTS`, in that order
+    min_clearance_m : m, the smallest signed distance between the robot's collision model and
+        the task's obstacles over the motion (negative: the deepest penetration found), within
+        ``collision.CLEARANCE_TOLERANCE_M`` above the true minimum; None without obstacles or
+        when the trajectory could not be evaluated
     """
 
     feasible: bool
@@ -51,6 +57,7 @@ class Verdict:
     boundary_error: dict
     reasons: list
     violated: tuple
+    min_clearance_m: float | None = None
 
     def to_dict(self) -> dict:
         """JSON-serialisable fields for the results store."""
@@ -61,6 +68,7 @@ class Verdict:
             "boundary_error": dict(self.boundary_error),
             "reasons": list(self.reasons),
             "violated": list(self.violated),
+            "min_clearance_m": self.min_clearance_m,
         }
 
 
@@ -87,6 +95,7 @@ def judge(problem: Problem, trajectory: Trajectory) -> Verdict:
         # a jump from rest is seen over the width the judge straddles a breakpoint with
         boundary_error, findings = check_boundary(problem, ends, 2 * offset)
         worst = {name: np.zeros(problem.dof) for name in ratio_names}
+        clearance = None
 
         def evaluate(t: np.ndarray) -> np.ndarray:
             return evaluate_checked(trajectory, t, problem.dof)
@@ -98,9 +107,12 @@ def judge(problem: Problem, trajectory: Trajectory) -> Verdict:
                                            + [check(t, x) for check in checks]):
                 for name, ratio in ratios.items():
                     worst[name] = np.maximum(worst[name], ratio)
-                for key, (severity, text) in chunk_findings.items():
-                    if key not in findings or severity > findings[key][0]:
-                        findings[key] = (severity, text)
+                _keep_worst(findings, chunk_findings)
+            if problem.obstacles:
+                chunk_clearance, collision_findings = check_collision(problem, trajectory, t, x)
+                _keep_worst(findings, collision_findings)
+                if clearance is None or chunk_clearance.minimum < clearance.minimum:
+                    clearance = chunk_clearance
     except Unusable as error:
         return Verdict(False, duration, dict.fromkeys(ratio_names), dict.fromkeys(BOUNDARY_NAMES),
                        [f"evaluation: {error}"], ("evaluation",))
@@ -113,4 +125,12 @@ def judge(problem: Problem, trajectory: Trajectory) -> Verdict:
         boundary_error=boundary_error,
         reasons=[findings[key][1] for key in ordered],
         violated=violated,
+        min_clearance_m=None if clearance is None else clearance.minimum,
     )
+
+
+def _keep_worst(findings: dict, new: dict) -> None:
+    """Merge ``new`` findings ``{key: (severity, text)}`` into ``findings``, keeping the more severe."""
+    for key, (severity, text) in new.items():
+        if key not in findings or severity > findings[key][0]:
+            findings[key] = (severity, text)

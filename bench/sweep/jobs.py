@@ -92,6 +92,7 @@ class RunJob:
             "planning_time_s": planning_time_s,
             "max_ratio": verdict.get("max_ratio") or dict.fromkeys(RATIOS + (("torque",) if self.task.torque else ())),
             "boundary_error": verdict.get("boundary_error"),
+            "min_clearance_m": verdict.get("min_clearance_m"),
             "trajectory": self.trajectory_path if trajectory else None,
             "config": self.method.config,
             "reasons": list(reasons),

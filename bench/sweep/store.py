@@ -5,7 +5,7 @@ Schema (``PRAGMA application_id`` = :data:`APPLICATION_ID`, ``PRAGMA user_versio
 
     sweeps(id INTEGER PRIMARY KEY, started_at TEXT, metadata TEXT)   -- one per invocation
     runs(run_id TEXT UNIQUE, suite, task, robot, method, seed, status, feasible, duration_s,
-         lower_bound_s, gap, planning_time_s, max_ratio, boundary_error, trajectory, config,
+         lower_bound_s, gap, planning_time_s, max_ratio, boundary_error, min_clearance_m, trajectory, config,
          reasons, violated, message, stats, stochastic,               -- the row's fields
          sweep_id INTEGER REFERENCES sweeps(id), finished_at TEXT,
          UNIQUE(task, method, seed, config))
@@ -18,8 +18,8 @@ one process writes (the runner's parent); readers may come and go.
 A file is opened only once it is identified as a store (:func:`identify`): anything else (an
 empty file, another program's database, a damaged one) is refused with one line naming it and
 never modified. Older stores are read as they are and migrated when a sweep resumes them:
-version 1 (no ``robot``: NULL for its rows), version 2 (``robot``); neither has the application
-id nor ``unjudged`` among its statuses.
+version 1 (no ``robot``: NULL for its rows), version 2 (``robot``), neither with the application
+id nor ``unjudged`` among its statuses; version 3 (no ``min_clearance_m``: NULL for its rows).
 """
 
 from __future__ import annotations
@@ -39,19 +39,24 @@ STORE_FILE = "results.sqlite"
 COMPANION_SUFFIXES = ("-wal", "-shm")
 #: ``PRAGMA application_id`` of a store: "trjb"
 APPLICATION_ID = 0x74726A62
-SCHEMA_VERSION = 3
+SCHEMA_VERSION = 4
+#: the first schema version with the application id
+_IDENTIFIED_FROM = 3
 
 #: a row's fields, in the order of results.jsonl
 FIELDS = ("run_id", "suite", "task", "robot", "method", "seed", "status", "feasible", "duration_s",
-          "lower_bound_s", "gap", "planning_time_s", "max_ratio", "boundary_error", "trajectory",
-          "config", "reasons", "violated", "message", "stats", "stochastic")
+          "lower_bound_s", "gap", "planning_time_s", "max_ratio", "boundary_error", "min_clearance_m",
+          "trajectory", "config", "reasons", "violated", "message", "stats", "stochastic")
+#: fields a row from an older results file may lack (None then)
+_NEWER_FIELDS = ("min_clearance_m",)
 _JSON = frozenset({"max_ratio", "boundary_error", "config", "reasons", "violated", "stats"})
 _BOOL = frozenset({"feasible", "stochastic"})
 #: the columns of each table, by schema version (as sets: a version-1 store migrated to 2 got
 #: ``robot`` at the end)
 _SWEEP_COLUMNS = frozenset({"id", "started_at", "metadata"})
 _RUN_COLUMNS = frozenset({*FIELDS, "sweep_id", "finished_at"})
-_COLUMNS = {1: _RUN_COLUMNS - {"robot"}, 2: _RUN_COLUMNS, 3: _RUN_COLUMNS}
+_COLUMNS = {1: _RUN_COLUMNS - {"robot", "min_clearance_m"}, 2: _RUN_COLUMNS - {"min_clearance_m"},
+            3: _RUN_COLUMNS - {"min_clearance_m"}, 4: _RUN_COLUMNS}
 
 _RUNS_TABLE = f"""
 CREATE TABLE {{name}} (
@@ -69,6 +74,7 @@ CREATE TABLE {{name}} (
     planning_time_s REAL,
     max_ratio TEXT NOT NULL,
     boundary_error TEXT NOT NULL,
+    min_clearance_m REAL,
     trajectory TEXT,
     config TEXT NOT NULL,
     reasons TEXT NOT NULL,
@@ -144,7 +150,7 @@ def identify(path: Path) -> tuple[int, frozenset]:
     if application_id == APPLICATION_ID and version > SCHEMA_VERSION:
         raise InputError(f"{path}: store schema version {version}, this trajbench reads versions 1 to "
                          f"{SCHEMA_VERSION}: a newer trajbench wrote it")
-    ours = application_id == (APPLICATION_ID if version == SCHEMA_VERSION else 0) and version in _COLUMNS
+    ours = application_id == (APPLICATION_ID if version >= _IDENTIFIED_FROM else 0) and version in _COLUMNS
     if not ours or set(tables) != {"sweeps", "runs"} or tables["sweeps"] != _SWEEP_COLUMNS \
             or tables["runs"] != _COLUMNS[version]:
         found = ", ".join(sorted(tables)) or "no tables"
@@ -304,6 +310,7 @@ def _read_only(path: Path) -> str:
 
 def _insert(row: dict, sweep_id: int, finished_at: str) -> tuple[str, tuple]:
     """The INSERT statement and parameters of one row."""
+    row = {**dict.fromkeys(_NEWER_FIELDS), **row}
     missing = [name for name in FIELDS if name not in row]
     if missing:
         raise InputError(f"run {row.get('run_id')!r}: not a results row, missing {', '.join(missing)}")

@@ -4,8 +4,8 @@ A suite is a TOML file (read with the standard library): top-level ``name``, ``r
 robot's name or the path of a robot file, relative to the suite file), optional ``seeds`` and
 ``description``; one or more ``[[tasks]]`` (``name``, ``q_start`` and ``q_goal`` in rad, or
 ``start_pose`` / ``goal_pose`` flange poses solved by inverse kinematics, optional
-``velocity`` / ``acceleration`` / ``jerk`` limits, ``torque`` limits and a ``payload``, and a
-``robot`` of their own); optional
+``velocity`` / ``acceleration`` / ``jerk`` limits, ``torque`` limits and a ``payload``,
+``obstacles`` and a ``robot`` of their own); optional
 ``[[methods]]`` (``name``, ``label`` and the method's options; default every registered method;
 an entry ``name = "*"`` stands for that default list among others).
 The format in full, with an example: ``docs/harness.md#suite-files``.
@@ -29,6 +29,7 @@ from typing import Mapping
 
 import robots
 from bench.errors import InputError
+from bench.sweep.scene import build_obstacles, parse_obstacles
 from methods import REGISTRY, Problem
 from robots.transforms import from_xyz_rpy
 
@@ -55,6 +56,7 @@ _TASK_KEYS = ("name", "q_start", "q_goal", *_LIMITS)
 _DYNAMICS = ("torque", "payload")
 #: optional keys of a task besides its fields and poses
 _TASK_ROBOT = "robot"
+_TASK_OBSTACLES = "obstacles"
 #: an end given as a flange pose instead of joint angles: (its key, the joint-angle key it
 #: replaces, the other end, whose nearest inverse-kinematics solution is taken)
 _POSES = (("start_pose", "q_start", "q_goal"), ("goal_pose", "q_goal", "q_start"))
@@ -81,6 +83,7 @@ class TaskSpec:
     robot : the robot's name, or the absolute path of its robot file (``robots.load(robot)``)
     torque : (dof,) tuple, N m, or None: no torque limit (a kinematic task)
     payload : {"mass": kg, "com": [3] m, "inertia": [6] kg m^2} (flange frame), or None
+    obstacles : tuple of canonical obstacle specs (``bench.sweep.scene``), empty for none
     """
 
     name: str
@@ -92,21 +95,24 @@ class TaskSpec:
     robot: str
     torque: tuple | None = None
     payload: dict | None = None
+    obstacles: tuple = ()
 
     def problem(self, robot) -> Problem:
         """The :class:`methods.Problem` of this task on ``robot``."""
         return Problem(robot, self.q_start, self.q_goal, self.velocity, self.acceleration, self.jerk,
-                       torque=self.torque, payload=self.payload)
+                       torque=self.torque, payload=self.payload, obstacles=build_obstacles(self.obstacles))
 
     def to_dict(self) -> dict:
         """{name, robot, q_start, q_goal, velocity, acceleration, jerk} with lists of floats, and
-        ``torque`` and ``payload`` where the task has them (a kinematic task's dict is as it was
-        before torque limits existed)."""
+        ``torque``, ``payload`` and ``obstacles`` (their specs) where the task has them (a
+        kinematic task's dict is as it was before torque limits and obstacles existed)."""
         task = {"name": self.name, "robot": self.robot, **{key: list(getattr(self, key)) for key in _TASK_KEYS[1:]}}
         if self.torque is not None:
             task["torque"] = list(self.torque)
         if self.payload is not None:
             task["payload"] = {key: value if key == "mass" else list(value) for key, value in self.payload.items()}
+        if self.obstacles:
+            task["obstacles"] = [dict(spec) for spec in self.obstacles]
         return task
 
 
@@ -351,7 +357,7 @@ def _tasks(entries, default_robot: str, robot_loader: _RobotLoader, fail) -> tup
         fail("no [[tasks]]: a suite needs at least one task")
     if isinstance(entries, list) and len(entries) > MAX_TASKS:
         fail(f"{len(entries):,} tasks: a suite holds at most {MAX_TASKS:,}", key="tasks")
-    known = (*_TASK_KEYS, *_DYNAMICS, _TASK_ROBOT, *(pose_key for pose_key, _, _ in _POSES))
+    known = (*_TASK_KEYS, *_DYNAMICS, _TASK_ROBOT, _TASK_OBSTACLES, *(pose_key for pose_key, _, _ in _POSES))
     tasks, seen = [], {}
     for index, entry, task_fail in _tables(entries, "tasks", fail):
         for key in entry:
@@ -371,23 +377,28 @@ def _tasks(entries, default_robot: str, robot_loader: _RobotLoader, fail) -> tup
                  for key in (*_TASK_KEYS[1:], "torque") if key in entry}
         if "payload" in entry:
             given["payload"] = _payload(entry["payload"], f"task {name!r}: payload", task_fail)
+        obstacles = ()
+        if _TASK_OBSTACLES in entry:
+            obstacles = parse_obstacles(entry[_TASK_OBSTACLES], f"task {name!r}: obstacles",
+                                        lambda message: task_fail(message, _TASK_OBSTACLES))
         _solve_poses(robot, entry, given, name, task_fail)
-        problem = _problem(robot, given, given["q_start"], given["q_goal"], name, task_fail)
+        problem = _problem(robot, given, given["q_start"], given["q_goal"], name, task_fail, obstacles)
         tasks.append(TaskSpec(name, *(tuple(float(x) for x in getattr(problem, key)) for key in _TASK_KEYS[1:]),
                               reference, torque=None if problem.torque is None else tuple(map(float, problem.torque)),
-                              payload=given.get("payload")))
+                              payload=given.get("payload"), obstacles=obstacles))
     return tuple(tasks)
 
 
-def _problem(robot, given: dict, q_start, q_goal, name: str, fail) -> Problem:
-    """The task's Problem with ``given``'s limits and payload; its ValueError becomes
-    ``fail(...)`` pointing at the field it names."""
+def _problem(robot, given: dict, q_start, q_goal, name: str, fail, obstacles: tuple = ()) -> Problem:
+    """The task's Problem with ``given``'s limits and payload and ``obstacles`` (specs); its
+    ValueError becomes ``fail(...)`` pointing at the field it names."""
     try:
         return Problem(robot, q_start, q_goal, *(given.get(limit) for limit in _LIMITS),
-                       torque=given.get("torque"), payload=given.get("payload"))
+                       torque=given.get("torque"), payload=given.get("payload"), obstacles=build_obstacles(obstacles))
     except ValueError as error:
         field_name = str(error).split(":", 1)[0]
-        fail(f"task {name!r}: {error}", field_name if field_name in (*_TASK_KEYS, *_DYNAMICS) else None)
+        fail(f"task {name!r}: {error}",
+             field_name if field_name in (*_TASK_KEYS, *_DYNAMICS, _TASK_OBSTACLES) else None)
 
 
 def _payload(value, what: str, fail) -> dict:

@@ -24,6 +24,8 @@ from sweep_helpers import trajbench
 Q_START = "q_start = [0.5236, 0.0, 2.0944, 1.0472, 1.5708, 1.0472]"
 Q_GOAL = "q_goal = [0.0, 1.5708, 0.0, -1.5708, 0.0, 0.0]"
 RUCKIG = 'name = "ruckig"'
+PANDA_SCENE = ('name = "t"\nrobot = "panda"\n[[tasks]]\nname = "shelf"\n'
+               'q_start = [0.0, -0.3, 0.0, -2.0, 0.0, 1.8, 0.78]\nq_goal = [1.5, 0.3, 0.2, -1.5, 0.3, 2.0, 0.5]\n')
 #: Python run before the command line, so that importing Dask fails as if it were not installed
 WITHOUT_DASK = "import sys; sys.modules['distributed'] = None; sys.modules['dask'] = None"
 
@@ -70,6 +72,15 @@ CASES = [
      "SUITE:6: task 'table4': unknown robot 'kuka'"),
     ("missing robot file", PAPER_SUITE.replace('robot = "aubo_i5"', 'robot = "arms/mine.toml"'), ["run", "SUITE"],
      "mine.toml: cannot read the robot file: No such file or directory"),
+    ("obstacles for a robot without a collision model",
+     PAPER_SUITE + "obstacles = [{ sphere = 0.1, xyz = [0.5, 0.5, 0.5] }]\n", ["run", "SUITE"],
+     "SUITE:8: task 'table4': obstacles: robot 'aubo_i5' has no collision model"),
+    ("start in collision", PANDA_SCENE + "obstacles = [{ box = [2.0, 2.0, 2.0], xyz = [0, 0, 0] }]\n",
+     ["run", "SUITE"], "SUITE:5: task 'shelf': q_start: in collision: panda_link1/0 penetrates obstacle 'box-1' by"),
+    ("a box of negative size", PANDA_SCENE + "obstacles = [{ box = [0.2, -0.2, 0.2], xyz = [0, 0, 2] }]\n",
+     ["run", "SUITE"], "SUITE:7: task 'shelf': obstacles: obstacle 1: box: every side length must be positive"),
+    ("an obstacle of unknown kind", PANDA_SCENE + "obstacles = [{ cone = 0.2, xyz = [0, 0, 2] }]\n",
+     ["run", "SUITE"], "SUITE:7: task 'shelf': obstacles: obstacle 1: expected { box = [x, y, z]"),
     ("--seeds 0", with_methods(PAPER_SUITE, RUCKIG), ["run", "SUITE", "--seeds", "0"],
      "argument --seeds: expected a positive integer, got '0'"),
     ("--seeds negative", with_methods(PAPER_SUITE, RUCKIG), ["run", "SUITE", "--seeds", "-3"],

@@ -66,7 +66,9 @@ def test_ruckig_on_the_paper_task_is_feasible(paper_verdict):
 
 def test_verdict_is_json_serialisable(paper_verdict):
     row = json.loads(json.dumps(paper_verdict.to_dict(), allow_nan=False))
-    assert set(row) == {"feasible", "duration_s", "max_ratio", "boundary_error", "reasons", "violated"}
+    assert set(row) == {"feasible", "duration_s", "max_ratio", "boundary_error", "reasons", "violated",
+                        "min_clearance_m"}
+    assert row["min_clearance_m"] is None  # no obstacles
     assert set(row["max_ratio"]) == {"velocity", "acceleration", "jerk"}
     assert set(row["boundary_error"]) == {"position", "velocity", "acceleration"}
 
@@ -255,7 +257,7 @@ def test_judging_in_chunks_gives_the_same_verdict(monkeypatch, paper_problem, ma
 
 def test_violated_names_come_from_the_documented_set():
     assert set(CONSTRAINTS) == {"velocity", "acceleration", "jerk", "boundary", "consistency", "position",
-                                "evaluation", "torque"}
+                                "evaluation", "torque", "collision"}
 
 
 def test_sample_times_are_dense_and_straddle_every_breakpoint():

@@ -259,9 +259,9 @@ PRAGMA user_version = 1;
 
 
 def test_a_version_1_store_is_read_and_migrated_on_resume(template, tmp_path, capsys):
-    """A folder of trajbench 0.1: its rows have no robot."""
+    """A folder of trajbench 0.1: its rows have no robot (nor a clearance)."""
     out = _copy(template, tmp_path, drop=[STORE_FILE])
-    rows = [{key: value for key, value in row.items() if key != "robot"} for row in _rows(out)]
+    rows = [{key: value for key, value in row.items() if key not in ("robot", "min_clearance_m")} for row in _rows(out)]
     (out / "results.jsonl").write_text("".join(json.dumps(row) + "\n" for row in rows))
     metadata = (out / "metadata.json").read_text()
     with sqlite3.connect(out / STORE_FILE) as db:
@@ -285,4 +285,5 @@ def test_a_version_1_store_is_read_and_migrated_on_resume(template, tmp_path, ca
         assert db.execute("PRAGMA user_version").fetchone()[0] == SCHEMA_VERSION
         assert db.execute("PRAGMA application_id").fetchone()[0] == APPLICATION_ID
     db.close()
-    assert [row for row in _rows(out) if row["method"] != "poly3"] == [{**row, "robot": None} for row in rows]
+    assert [row for row in _rows(out) if row["method"] != "poly3"] == [{**row, "robot": None, "min_clearance_m": None}
+                                                                       for row in rows]

@@ -82,32 +82,36 @@ def test_a_newer_schema_is_refused(tmp_path):
         pass
     with sqlite3.connect(tmp_path / STORE_FILE) as db:
         db.execute("PRAGMA user_version = 99")
-    with pytest.raises(InputError, match="schema version 99, this trajbench reads versions 1 to 3"):
+    with pytest.raises(InputError, match="schema version 99, this trajbench reads versions 1 to 4"):
         ResultStore.open(tmp_path)
 
 
-def test_a_version_1_store_gets_the_robot_column(tmp_path):
-    """A store written before rows carried their robot opens, its rows with robot None, and is
-    migrated to the current schema when written to."""
+@pytest.mark.parametrize("version, lacking", [(1, ("robot", "min_clearance_m")), (3, ("min_clearance_m",))])
+def test_an_older_store_gets_the_columns_it_lacks(tmp_path, version, lacking):
+    """A store written before rows carried their robot (version 1) or their clearance (3) opens,
+    its rows with None there, and is migrated to the current schema when written to."""
     from bench.sweep.store import _SCHEMA, APPLICATION_ID, SCHEMA_VERSION
 
-    old = _SCHEMA.replace("    robot TEXT,\n", "").replace(f"user_version = {SCHEMA_VERSION}", "user_version = 1") \
-        .replace(f"PRAGMA application_id = {APPLICATION_ID};", "")
+    old = _SCHEMA.replace(f"user_version = {SCHEMA_VERSION}", f"user_version = {version}")
+    if version < 3:
+        old = old.replace(f"PRAGMA application_id = {APPLICATION_ID};", "")
+    for name in lacking:
+        old = old.replace(f"    {name} {'TEXT' if name == 'robot' else 'REAL'},\n", "")
     with sqlite3.connect(tmp_path / STORE_FILE) as db:
         db.executescript(old)
         db.execute("INSERT INTO sweeps (started_at, metadata) VALUES ('then', '{}')")
-        columns = [name for name in FIELDS if name != "robot"]
+        columns = [name for name in FIELDS if name not in lacking]
         old_row = _row(task="old")
         db.execute(f"INSERT INTO runs ({', '.join(columns)}, sweep_id, finished_at) VALUES "
                    f"({', '.join('?' * (len(columns) + 2))})",
                    [json.dumps(old_row[name], sort_keys=True, separators=(",", ":")) if isinstance(old_row[name], (dict, list))
                     else old_row[name] for name in columns] + [1, "then"])
     with ResultStore.open(tmp_path) as store:  # read as it is
-        assert [row["robot"] for row in store.rows()] == [None]
+        assert [[row[name] for name in lacking] for row in store.rows()] == [[None] * len(lacking)]
     with ResultStore.open(tmp_path, writable=True) as store:
         store.insert(_row(task="new"), store.add_sweep({}))
         rows = {row["task"]: row for row in store.rows()}
-    assert rows["old"]["robot"] is None and rows["new"]["robot"] == "aubo_i5"
+    assert all(rows["old"][name] is None for name in lacking) and rows["new"]["robot"] == "aubo_i5"
     with sqlite3.connect(tmp_path / STORE_FILE) as db:
         assert db.execute("PRAGMA user_version").fetchone()[0] == SCHEMA_VERSION
 
