@@ -1,8 +1,10 @@
 """Drake's KinematicTrajectoryOptimization: a B-spline path and its duration, optimised together.
 
-The trajectory is ``q(t) = r(t / T)`` with ``r`` a clamped uniform B-spline of ``order`` with
-``control_points`` control points (joint space, ``num_positions = dof``) and ``T`` a decision
-variable. The program minimises ``T`` subject to
+The trajectory is ``q(t) = r(t / T)`` with ``r`` a clamped B-spline of ``order`` with
+``control_points`` control points (joint space, ``num_positions = dof``) on a knot vector in
+[0, 1] (``knots``: "graded", the default, spaces the interior knots as cos-Chebyshev points, so
+they are dense near both ends where a rest-to-rest motion ramps up and down; "uniform" is KTO's
+own clamped uniform vector) and ``T`` a decision variable. The program minimises ``T`` subject to
 
 - ``r(0) = q_start``, ``r(1) = q_goal`` and zero path velocity and acceleration at both ends
   (hence zero joint velocity and acceleration: rest to rest);
@@ -16,7 +18,9 @@ variable. The program minimises ``T`` subject to
 
 The path is searched freely (every control point of every joint), not only along the straight
 joint line. The initial guess is the straight line with clamped ends, its duration the shortest
-for which that line satisfies the bounds (the same convex-hull test): a feasible start.
+for which that line satisfies the bounds (the same convex-hull test): a feasible start. Why
+graded knots and 20 control points (a velocity-bound motion loses 25 % with 10 uniform ones):
+``docs/methods.md#drake-kto``.
 
 ``Plan.stats``: ``solver`` (Drake's solver name), ``success``, ``solution_result`` (Drake's
 SolutionResult), ``solver_status`` (SNOPT's exit code or IPOPT's status), ``initial_duration_s``,
@@ -55,13 +59,15 @@ class DrakeKtoOptions:
     ----------
     order : B-spline order (4 = cubic, piecewise-constant jerk); at least 4
     control_points : number of B-spline control points; at least ``order``
+    knots : "graded" (interior knots at cos-Chebyshev points, dense near the ends) or "uniform"
     solver : "snopt" or "ipopt"; None (the default) is SNOPT where Drake's build has it, else IPOPT
     effort_samples : normalised times, uniform in [0, 1] with both ends, at which torque limits
         are imposed (problems with torque limits only); at least 2
     """
 
     order: int = 4
-    control_points: int = 10
+    control_points: int = 20
+    knots: Literal["graded", "uniform"] = "graded"
     solver: Literal["snopt", "ipopt"] | None = None
     effort_samples: int = 50
 
@@ -96,7 +102,8 @@ class DrakeKtoPlanner:
         if problem.torque is not None and problem.robot.limits.torque is None:
             return Plan(None, time.perf_counter() - start, PlanStatus.FAILED, {},
                         "the robot's URDF gives no effort limits, so its Drake plant has no actuators to bound")
-        guess = straight_line_guess(problem, self.options.order, self.options.control_points)
+        knots = knot_vector(self.options.order, self.options.control_points, self.options.knots)
+        guess = straight_line_guess(problem, self.options.order, self.options.control_points, knots)
         optimization = self._program(problem, guess)
         result = self._solver.Solve(optimization.prog())
         stats = {"solver": result.get_solver_id().name(), "success": bool(result.is_success()),
@@ -104,7 +111,8 @@ class DrakeKtoPlanner:
                  "solver_status": _solver_status(result.get_solver_details()),
                  "initial_duration_s": guess.end_time(),
                  "order": self.options.order, "control_points": self.options.control_points,
-                 "effort_samples": self.options.effort_samples if problem.torque is not None else 0}
+                 "effort_samples": self.options.effort_samples if problem.torque is not None else 0,
+                 "knots": self.options.knots}
         if not result.is_success():
             return Plan(None, time.perf_counter() - start, PlanStatus.FAILED, stats,
                         f"{stats['solver']} failed: {stats['solution_result']} (status {stats['solver_status']})")
@@ -113,10 +121,13 @@ class DrakeKtoPlanner:
 
     def _program(self, problem: Problem, guess: BsplineTrajectory) -> KinematicTrajectoryOptimization:
         """The optimisation program of ``problem``, starting from ``guess``."""
+        from pydrake.math import BsplineBasis
         from pydrake.planning import KinematicTrajectoryOptimization
+        from pydrake.trajectories import BsplineTrajectory
 
-        optimization = KinematicTrajectoryOptimization(problem.dof, self.options.control_points,
-                                                       self.options.order)
+        unit_knots = np.asarray(guess.basis().knots()) / guess.end_time()
+        optimization = KinematicTrajectoryOptimization(
+            BsplineTrajectory(BsplineBasis(self.options.order, list(unit_knots)), guess.control_points()))
         limits = problem.robot.limits
         rest = np.zeros(problem.dof)
         optimization.AddDurationCost(1.0)
@@ -136,9 +147,28 @@ class DrakeKtoPlanner:
         return optimization
 
 
-def straight_line_guess(problem: Problem, order: int, count: int) -> BsplineTrajectory:
-    """The straight joint line as a clamped-uniform B-spline, at rest at both ends, with the
-    shortest duration whose derivative control points satisfy the problem's limits.
+def knot_vector(order: int, count: int, kind: str) -> np.ndarray:
+    """The clamped knot vector on [0, 1] of a B-spline of ``order`` with ``count`` control points.
+
+    Parameters
+    ----------
+    kind : "uniform", or "graded": the ``count - order`` interior knots at ``(1 - cos(pi u)) / 2``
+        for u uniform, i.e. dense near both ends
+
+    Returns
+    -------
+    (count + order,) non-decreasing, ``order`` zeros first and ``order`` ones last
+    """
+    u = np.linspace(0.0, 1.0, count - order + 2)
+    inner = 0.5 - 0.5 * np.cos(np.pi * u) if kind == "graded" else u
+    inner[0], inner[-1] = 0.0, 1.0
+    return np.concatenate([np.zeros(order - 1), inner, np.ones(order - 1)])
+
+
+def straight_line_guess(problem: Problem, order: int, count: int, knots=None) -> BsplineTrajectory:
+    """The straight joint line as a clamped B-spline on ``knots`` (default uniform), at rest at
+    both ends, with the shortest duration whose derivative control points satisfy the problem's
+    limits.
 
     The first three control points are ``q_start``, the last three ``q_goal`` (zero velocity and
     acceleration at the ends), the others evenly spaced between. The derivative control points
@@ -148,17 +178,17 @@ def straight_line_guess(problem: Problem, order: int, count: int) -> BsplineTraj
     -------
     BsplineTrajectory on [0, T], T in s
     """
-    from pydrake.math import BsplineBasis, KnotVectorType
+    from pydrake.math import BsplineBasis
     from pydrake.trajectories import BsplineTrajectory
 
+    knots = knot_vector(order, count, "uniform") if knots is None else np.asarray(knots, dtype=float)
     ratios = np.clip((np.arange(count) - 2.0) / max(count - 5, 1), 0.0, 1.0)
     points = [(problem.q_start + r * problem.displacement).reshape(-1, 1) for r in ratios]
-    unit = BsplineTrajectory(BsplineBasis(order, count, KnotVectorType.kClampedUniform, 0.0, 1.0), points)
+    unit = BsplineTrajectory(BsplineBasis(order, list(knots)), points)
     peaks = [np.max(np.abs(np.hstack(unit.MakeDerivative(k).control_points())), axis=1) for k in (1, 2, 3)]
     duration = max(np.max(peaks[0] / problem.velocity), np.max(np.sqrt(peaks[1] / problem.acceleration)),
                    np.max(np.cbrt(peaks[2] / problem.jerk)), _MIN_GUESS_DURATION)
-    basis = BsplineBasis(order, count, KnotVectorType.kClampedUniform, 0.0, float(duration))
-    return BsplineTrajectory(basis, points)
+    return BsplineTrajectory(BsplineBasis(order, list(knots * float(duration))), points)
 
 
 def _solver_status(details) -> int | str:

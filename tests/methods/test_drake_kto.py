@@ -8,7 +8,7 @@ import pytest
 from bench import judge
 from bench import lower_bound
 from methods import REGISTRY, PlanStatus
-from methods.drake_kto import DrakeBsplineTrajectory, DrakeKtoPlanner, straight_line_guess
+from methods.drake_kto import DrakeBsplineTrajectory, DrakeKtoPlanner, knot_vector, straight_line_guess
 
 
 
@@ -38,17 +38,43 @@ def test_paper_task_with_snopt_and_ipopt(paper_problem):
     assert snopt.trajectory.duration < 3.6  # it searches the path: faster than the GA's line
 
 
-def test_twenty_control_points_come_within_half_a_percent_of_the_bound(paper_problem):
-    plan = DrakeKtoPlanner(control_points=20).plan(paper_problem)
+def test_twenty_uniform_control_points_come_within_half_a_percent_of_the_bound(paper_problem):
+    plan = DrakeKtoPlanner(control_points=20, knots="uniform").plan(paper_problem)
     verdict = judge(paper_problem, plan.trajectory)
     bound = lower_bound(paper_problem)
     assert verdict.feasible, verdict.reasons
     assert bound <= verdict.duration_s <= 1.005 * bound
 
 
+def test_graded_knots_let_a_velocity_bound_motion_ramp_up_quickly():
+    """On a long Panda move at its velocity limit, ten uniform control points spend a third of the
+    motion ramping (the gap the robots suite showed); graded knots and 20 points do not."""
+    import robots
+    from methods import Problem
+
+    panda = robots.load("panda")
+    problem = Problem(panda, [-2.0, -1.2, -2.0, -2.8, -2.0, 0.5, -2.0], [2.0, 1.2, 2.0, -0.5, 2.0, 3.2, 2.0])
+    bound = lower_bound(problem)
+    gaps = {}
+    for knots, count in (("uniform", 10), ("graded", 20)):
+        verdict = judge(problem, DrakeKtoPlanner(control_points=count, knots=knots).plan(problem).trajectory)
+        assert verdict.feasible, verdict.reasons
+        gaps[knots] = verdict.duration_s / bound - 1
+    assert gaps["uniform"] > 0.15 and gaps["graded"] < 0.03, gaps
+
+
+def test_knot_vectors():
+    uniform, graded = knot_vector(4, 10, "uniform"), knot_vector(4, 10, "graded")
+    assert uniform.shape == graded.shape == (14,)
+    np.testing.assert_allclose(uniform[3:11], np.linspace(0, 1, 8))
+    assert np.all(graded[:4] == 0) and np.all(graded[-4:] == 1)
+    spans = np.diff(graded[3:11])
+    assert spans[0] < spans[3] and spans[-1] < spans[3] and np.allclose(spans, spans[::-1])
+
+
 def test_trajectory_wraps_the_bspline_with_its_knots_as_breakpoints(paper_problem):
     trajectory = DrakeKtoPlanner().plan(paper_problem).trajectory
-    assert len(trajectory.breakpoints) == 10 - 4  # interior knots of a clamped uniform spline
+    assert len(trajectory.breakpoints) == 20 - 4  # interior knots of the clamped spline
     t = np.linspace(0.0, trajectory.duration, 7)
     q, qd, qdd, qddd = trajectory.evaluate(t)
     assert q.shape == qddd.shape == (7, 6)
@@ -78,6 +104,7 @@ def test_an_impossible_spline_is_a_failed_plan(paper_problem):
     ({"effort_samples": 1}, "effort_samples"),
     ({"control_points": 3}, "control_points"),
     ({"solver": "cplex"}, "solver"),
+    ({"knots": "chebyshev"}, "knots"),
     ({"points": 10}, "unknown option 'points'"),
 ])
 def test_bad_options_are_rejected(options, words):
