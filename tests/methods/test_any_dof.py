@@ -18,6 +18,7 @@ BY_DESIGN = {
     "toppra": ("jerk", "jump from rest, i.e. an unbounded jerk"),  # no jerk limit: starts with an acceleration
     "poly3": ("jerk", "jump from rest, i.e. an unbounded jerk"),  # its acceleration jumps at t = 0 and T
     "bspline-ga-paper": ("boundary", "jump from rest, i.e. an unbounded acceleration"),  # eq. (9): not at rest
+    "ompl-toppra": ("jerk", "jump from rest, i.e. an unbounded jerk"),  # TOPP-RA along the (straight) path
 }
 
 
