@@ -12,6 +12,7 @@ from methods.bspline_de import BSplineDePlanner
 from methods.bspline_ga import BSplineGAPaperPlanner, BSplineGAPlanner, BSplineRandomPlanner, BSplineUniformPlanner
 from methods.bspline_nlp import BsplineNlpPlanner
 from methods.drake_kto import DrakeKtoPlanner
+from methods.ompl_nlp import OmplNlpPlanner
 from methods.ompl_toppra import OmplToppraPlanner
 from methods.paper_table3 import PaperTable3Planner
 from methods.plan import Plan, PlanStatus
@@ -36,6 +37,7 @@ REGISTRY: dict[str, type] = {
     BSplineDePlanner.name: BSplineDePlanner,
     ToppraPlanner.name: ToppraPlanner,
     DrakeKtoPlanner.name: DrakeKtoPlanner,
+    OmplNlpPlanner.name: OmplNlpPlanner,
     OmplToppraPlanner.name: OmplToppraPlanner,
 }
 

@@ -12,7 +12,13 @@ problem's inverse dynamics).
 
 It solves in two phases from a uniform guess (a common time step, then every increment free,
 started from the tilted phase-1 optimum scaled back onto the limits), or from the GA's solution
-of the same seed with ``init="ga"``. Each phase runs the SQP or IPOPT (:mod:`methods.nlp_solvers`)
+of the same seed with ``init="ga"``. Around obstacles the free control points are joint offsets
+(a path may leave the span of q_goal - q_start) and a collision block keeps the path's covering
+balls ``clearance_m`` from the obstacles at ``collision_samples`` u per segment
+(:mod:`methods.nlp_collision`); ``init="ompl"`` starts from the decoupled solution
+(``ompl-nlp``: the OMPL path's B-spline and its time-optimal law, :func:`time_law`), and where
+the coupled path, certified between its samples, would touch an obstacle, the path is taken
+back towards the decoupled one until it does not (and re-timed). Each phase runs the SQP or IPOPT (:mod:`methods.nlp_solvers`)
 as ``solver`` says; ``"auto"`` runs the SQP and IPOPT where the SQP fails. The CasADi problem is
 built once per shape (dof, segments, samples, per_joint, and the dynamics of robot and payload
 where torque limits apply) and cached, each solver on first use; the problem data are its
@@ -26,8 +32,9 @@ Usage: ``BsplineNlpPlanner(segments=10).plan(problem)``; every option is a field
 
 from __future__ import annotations
 
+import functools
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Literal
 
 import casadi
@@ -38,9 +45,12 @@ from methods.bspline_ga import SEGMENTS as GA_SEGMENTS
 from methods.bspline_ga import BSplineGAPlanner
 from methods.options import build_options
 from methods.plan import Plan, PlanStatus
+from methods.nlp_collision import CollisionSpec, collision_block
 from methods.nlp_formulation import BLOCKS, MIN_INCREMENT_S, Formulation, NlpShape
 from methods.nlp_solvers import IpoptSolver, Solution, SqpSolver
 from methods.nlp_torque import torque_limits
+from methods.ompl_path import OmplOptions, PathFailure, plan_path
+from methods.path_spline import SplineFailure, certified_clearance, smooth_path
 from methods.problem import Problem
 from methods.torque_scaling import PopulationTorque, rest_violation
 
@@ -58,6 +68,9 @@ _GUESS_SLACK = 1.05
 #: phase 2 starts this factor slower than the sampled limits allow (strictly inside them)
 _START_SLACK = 1.0001
 
+#: u grid per segment of the solution's re-check of its maxima (8, the fitness's grid, missed a
+#: jerk hump of a segment whose time law nearly stalls: 3 % over the limit, judged)
+EXACT_CHECK_SAMPLES = 64
 #: u samples per segment of the solution's torque re-check (the torques are imposed at ``samples``)
 TORQUE_CHECK_SAMPLES = 256
 
@@ -67,6 +80,10 @@ _WARM_START = {"ipopt.warm_start_init_point": "yes", "ipopt.mu_init": 1e-5,
                "ipopt.warm_start_mult_bound_push": 1e-9}
 
 
+
+#: IPOPT settings around obstacles: a quasi-Newton Hessian (the exact one of the collision rows
+#: took minutes to build and evaluate; docs/methods.md#bspline-nlp-around-obstacles)
+_LIMITED_MEMORY = {"ipopt.hessian_approximation": "limited-memory"}
 
 #: the bspline-ga options that ``init="ga"`` hands its inner GA (GA option -> NLP option); the
 #: inner GA's other options are bspline-ga's defaults
@@ -89,8 +106,11 @@ class BsplineNlpOptions:
         the solution's torques are re-checked at 256 and the time law slowed onto a limit they
         exceed (docs/methods.md#torque-limits)
     margin : the limits are imposed as (1 - margin) x limit at the samples; 0 <= margin < 1
-    init : "uniform" (deterministic, the two phases of docs/methods.md) or "ga" (start from the
-        ``bspline-ga`` solution for the same seed, with the same margin; 7 segments)
+    init : "uniform" (deterministic, the two phases of docs/methods.md), "ga" (start from the
+        ``bspline-ga`` solution for the same seed, with the same margin; 7 segments) or "ompl"
+        (start from ``ompl-nlp``'s solution for the same seed: the OMPL path's B-spline with
+        ``segments`` segments, or 2, 4, ... times as many where it would cut a corner into an
+        obstacle, and its time law)
     solver : "auto" (the SQP and IPOPT for a phase where it fails, up to :data:`SQP_MAX_SEGMENTS`
         segments; IPOPT beyond, and IPOPT alone under torque limits), "sqp" or "ipopt"
     ga_population, ga_generations : the GA's budget for ``init="ga"``
@@ -100,6 +120,9 @@ class BsplineNlpOptions:
         ``init="uniform"``
     tolerance : the solvers' tolerance (IPOPT's ``tol``, the SQP's ``tol_pr`` and ``tol_du``)
     max_iter : iterations per phase and solver
+    ompl : the OMPL path's options for ``init="ompl"`` (``methods.ompl_path.OmplOptions``)
+    clearance_m : around obstacles, the clearance of the covering balls at the collision samples, m
+    collision_samples : u per segment (u = 0 included) where the collision block holds
     """
 
     segments: int = 7
@@ -107,13 +130,16 @@ class BsplineNlpOptions:
     samples: int = 16
     torque_samples: int = 8
     margin: float = 1e-3
-    init: Literal["uniform", "ga"] = "uniform"
+    init: Literal["uniform", "ga", "ompl"] = "uniform"
     solver: Literal["auto", "sqp", "ipopt"] = "auto"
     ga_population: int = 100
     ga_generations: int = 100
     starts: int = 1
     tolerance: float = 1e-9
     max_iter: int = 500
+    ompl: dict = field(default_factory=dict)
+    clearance_m: float = 0.005
+    collision_samples: int = 3
 
 
 class _Solvers:
@@ -127,8 +153,11 @@ class _Solvers:
 
     def __init__(self, shape: NlpShape, tolerance: float, max_iter: int, dynamics=None, torque_samples: int = 0):
         start = time.perf_counter()
-        blocks = BLOCKS if dynamics is None else (*BLOCKS, torque_limits(dynamics, torque_samples))
-        self.formulation = Formulation.build(shape, blocks)
+        builders = BLOCKS + tuple(functools.partial(collision_block, spec=spec) for spec in shape.extra
+                                  if isinstance(spec, CollisionSpec))
+        if dynamics is not None:
+            builders += (torque_limits(dynamics, torque_samples),)
+        self.formulation = Formulation.build(shape, builders)
         constraints = casadi.Function("bspline_nlp_g", [self.formulation.x, self.formulation.p],
                                       [self.formulation.g, self.formulation.static])
         # evaluated through a buffer: 25 us a call instead of 150 us through DM conversions
@@ -161,15 +190,28 @@ class _Solvers:
         if solver == "sqp":
             built = SqpSolver(x, form.p, f, g, self._tolerance, self._max_iter)
         else:
-            built = IpoptSolver(x, form.p, f, g, self._tolerance, self._max_iter,
-                                _WARM_START if phase == "free_time" else {})
+            warm = phase == "free_time" and not form.shape.fixed_path  # a fixed path's time law starts cold
+            settings = {**(_WARM_START if warm else {}), **(_LIMITED_MEMORY if form.shape.extra else {})}
+            built = IpoptSolver(x, form.p, f, g, self._tolerance, self._max_iter, settings)
         self._built[key] = built
         self.build_time_s += time.perf_counter() - start
         return built, True
 
 
-#: (shape, tolerance, max_iter, the dynamics' key or None) -> the solvers built for it
+#: (shape, tolerance, max_iter, (the dynamics' key, torque samples) or None) -> the solvers built for it
 _CACHE: dict[tuple, _Solvers] = {}
+
+
+def _solvers(shape: NlpShape, problem: Problem, options: BsplineNlpOptions) -> tuple[_Solvers, bool]:
+    """The cached solvers of ``shape`` (with the torque block of ``problem``'s dynamics where it
+    has torque limits) and whether this call built them."""
+    dynamics = None if problem.torque is None else problem.inverse_dynamics()
+    key = (shape, options.tolerance, options.max_iter,
+           None if dynamics is None else (dynamics.key, options.torque_samples))
+    fresh = key not in _CACHE
+    if fresh:
+        _CACHE[key] = _Solvers(shape, options.tolerance, options.max_iter, dynamics, options.torque_samples)
+    return _CACHE[key], fresh
 
 
 class BsplineNlpPlanner:
@@ -204,7 +246,8 @@ class BsplineNlpPlanner:
         for name, value, least in (("segments", o.segments, 4), ("samples", o.samples, 2),
                                    ("torque_samples", o.torque_samples, 2),
                                    ("ga_population", o.ga_population, 2), ("ga_generations", o.ga_generations, 1),
-                                   ("starts", o.starts, 1), ("max_iter", o.max_iter, 1)):
+                                   ("starts", o.starts, 1), ("max_iter", o.max_iter, 1),
+                                   ("collision_samples", o.collision_samples, 1)):
             if value < least:
                 raise ValueError(f"option {name!r}: at least {least}, got {value}")
         if not 0.0 <= o.margin < 1.0:
@@ -213,7 +256,10 @@ class BsplineNlpPlanner:
             raise ValueError(f"option 'tolerance': expected a positive number, got {o.tolerance}")
         if o.init == "ga" and o.segments != GA_SEGMENTS:
             raise ValueError(f"option 'init': 'ga' needs segments={GA_SEGMENTS} (the GA's family), got {o.segments}")
-        self.stochastic = o.init == "ga" or o.starts > 1
+        if not o.clearance_m >= 0:
+            raise ValueError(f"option 'clearance_m': expected a number >= 0, got {o.clearance_m}")
+        self.ompl = OmplOptions.from_option(o.ompl)
+        self.stochastic = o.init in ("ga", "ompl") or o.starts > 1
         # the GA whose solution phase 2 starts from (built here so that its options are checked now)
         self._ga = (BSplineGAPlanner(**{ga: getattr(o, nlp) for ga, nlp in INNER_GA_OPTIONS.items()})
                     if o.init == "ga" else None)
@@ -221,17 +267,25 @@ class BsplineNlpPlanner:
     def plan(self, problem: Problem, seed: int = 0) -> Plan:
         start = time.perf_counter()
         o = self.options
-        shape = NlpShape(problem.dof, o.segments, o.samples, o.per_joint)
-        dynamics = None if problem.torque is None else problem.inverse_dynamics()
-        if dynamics is not None and (message := rest_violation(problem)):
+        if problem.torque is not None and (message := rest_violation(problem)):
             return Plan(None, time.perf_counter() - start, PlanStatus.FAILED, {}, message)
-        key = (shape, o.tolerance, o.max_iter, None if dynamics is None else (dynamics.key, o.torque_samples))
-        fresh_shape = key not in _CACHE
-        if fresh_shape:
-            _CACHE[key] = _Solvers(shape, o.tolerance, o.max_iter, dynamics, o.torque_samples)
-        run = _Run(_CACHE[key], problem, o, built_now=fresh_shape)
+        decoupled = None
+        if o.init == "ompl":
+            decoupled = ompl_time_law(problem, seed, self.ompl, o)
+            if isinstance(decoupled, str):
+                return Plan(None, time.perf_counter() - start, PlanStatus.FAILED, {}, decoupled)
+        segments = o.segments if decoupled is None else len(decoupled.Q) - 3
+        extra = (CollisionSpec.of(problem, o.collision_samples, o.clearance_m),) if problem.obstacles else ()
+        shape = NlpShape(problem.dof, segments, o.samples, o.per_joint, joint_space=bool(extra) or decoupled is not None,
+                         extra=extra)
+        solvers, fresh_shape = _solvers(shape, problem, o)
+        run = _Run(solvers, problem, o, built_now=fresh_shape)
         if o.init == "ga":
             start_point = self._ga_start(problem, shape, seed, run.stats)
+        elif decoupled is not None:
+            run.stats.update(decoupled=decoupled.stats)
+            x0 = _decision_vector(np.diff(decoupled.T), decoupled.Q[3:-3] - problem.q_start)
+            start_point = lambda solver: (x0, None, None)  # noqa: E731
         else:
             start_point = run.common_time_start()
         if isinstance(start_point, str):
@@ -239,9 +293,12 @@ class BsplineNlpPlanner:
         else:
             solution, message = run.phase("free_time", start_point)
             stats = run.finish()
-            best = None if message else _Candidate.of(problem, shape, solution)
+            if decoupled is not None:
+                best = self._from_decoupled(problem, shape, decoupled, solution, message, stats)
+            else:
+                best = None if message else _Candidate.of(problem, shape, solution)
         if o.starts > 1:
-            best = self._random_starts(problem, shape, _CACHE[key], seed, stats, best)
+            best = self._random_starts(problem, shape, solvers, seed, stats, best)
         if best is None:
             return Plan(None, time.perf_counter() - start, PlanStatus.FAILED, stats, message)
         stats.update(solver=best.solver, status=best.status, exact_check=best.exact_check)
@@ -273,6 +330,41 @@ class BsplineNlpPlanner:
         stats["starts"] = record
         return best
 
+    def _from_decoupled(self, problem: Problem, shape: NlpShape, decoupled: TimedSpline, solution: Solution,
+                        message: str, stats: dict) -> "_Candidate":
+        """The coupled solution from the decoupled start: a local search from a feasible point, so
+        an unconverged phase 2 (``message``) still gives its last iterate, made safe (the decoupled
+        path where it leaves the joint range; kept clear between samples, slowed onto the limits),
+        and a result slower than the start gives the start (``kept_decoupled``)."""
+        stats["converged"] = not message
+        T, Q = _control_points(problem, shape, solution.x)
+        if message and not _inside_joint_range(problem, Q):
+            T, Q = decoupled.T, decoupled.Q
+        T, Q = self._kept_clear(problem, decoupled, T, Q, stats)
+        found = _Candidate.measured(problem, T, Q, solution.solver, solution.status)
+        stats["kept_decoupled"] = found.duration > decoupled.stats["duration_s"]
+        if stats["kept_decoupled"]:
+            found = _Candidate.measured(problem, decoupled.T, decoupled.Q, solution.solver, solution.status)
+        return found
+
+    def _kept_clear(self, problem: Problem, decoupled: TimedSpline, T: np.ndarray, Q: np.ndarray, stats: dict):
+        """(T, Q) if the path Q is certified clear of the obstacles between its samples, else the
+        path moved back towards the decoupled one, Q(a) = Q_d + a (Q - Q_d) with the largest a of
+        BACKTRACK that is, re-timed by :func:`time_law` (a = 0 is the decoupled solution)."""
+        stats["path_clearance_m"] = certified_clearance(problem, Q, PATH_CLEARANCE_M).lower_bound
+        if stats["path_clearance_m"] >= PATH_CLEARANCE_M:
+            stats["backtrack"] = 1.0
+            return T, Q
+        for fraction in BACKTRACK:
+            moved = decoupled.Q + fraction * (Q - decoupled.Q)
+            if certified_clearance(problem, moved, PATH_CLEARANCE_M).lower_bound >= PATH_CLEARANCE_M:
+                timed = time_law(problem, moved, self.options)
+                if not isinstance(timed, str):
+                    stats.update(backtrack=fraction, path_clearance_m=certified_clearance(problem, moved, PATH_CLEARANCE_M).lower_bound)
+                    return timed.T, moved
+        stats.update(backtrack=0.0, path_clearance_m=certified_clearance(problem, decoupled.Q, PATH_CLEARANCE_M).lower_bound)
+        return decoupled.T, decoupled.Q
+
     def _ga_start(self, problem: Problem, shape: NlpShape, seed: int, stats: dict):
         """Phase 2's start from the ``bspline-ga`` plan of the same parametrisation, check and
         seed: (x0, no multipliers), or why there is none."""
@@ -288,10 +380,12 @@ class BsplineNlpPlanner:
 class _Run:
     """One plan's solves: the phases, the solver order and the bookkeeping in ``stats``."""
 
-    def __init__(self, solvers: _Solvers, problem: Problem, options: BsplineNlpOptions, built_now: bool):
+    def __init__(self, solvers: _Solvers, problem: Problem, options: BsplineNlpOptions, built_now: bool,
+                 path: np.ndarray | None = None):
         self.solvers, self.problem, self.options = solvers, problem, options
         form = solvers.formulation
-        self.parameters = form.parameters(problem)
+        self.path = path  # the ratios of a fixed path
+        self.parameters = form.parameters(problem, path)
         self.bounds = form.bounds(problem, options.margin)
         self.built_now = built_now
         self.stats: dict = {"iterations": 0, "solve_time_s": 0.0}
@@ -307,8 +401,10 @@ class _Run:
         o = self.options
         if phase == "random_start":
             return ("ipopt",)
+        shape = self.solvers.formulation.shape
         if o.solver == "auto":
-            return ("sqp", "ipopt") if o.segments <= SQP_MAX_SEGMENTS and self.problem.torque is None else ("ipopt",)
+            return ("sqp", "ipopt") if (shape.segments <= SQP_MAX_SEGMENTS and not shape.extra
+                                        and self.problem.torque is None) else ("ipopt",)
         return (o.solver,)
 
     def phase(self, phase: str, start) -> tuple[Solution, str]:
@@ -345,6 +441,10 @@ class _Run:
         form = self.solvers.formulation
         shape = form.shape
         ratios = np.tile(bspline.uniform_ratios(shape.free)[:, None], (1, shape.ratio_columns))
+        if shape.fixed_path:
+            ratios = None
+        elif shape.joint_space:  # the straight line as joint offsets
+            ratios = ratios * self.problem.displacement
         step = _GUESS_SLACK * self._time_scale(_decision_vector(np.ones(shape.increments), ratios))
         self.stats["initial_duration_s"] = _duration(np.full(shape.increments, step))
         common, message = self.phase("common_time", lambda solver: (_decision_vector(np.array([step]), ratios),))
@@ -394,25 +494,37 @@ class _Candidate:
     @classmethod
     def of(cls, problem: Problem, shape: NlpShape, solution: Solution) -> "_Candidate":
         T, Q = _control_points(problem, shape, solution.x)
+        return cls.measured(problem, T, Q, solution.solver, solution.status)
+
+    @classmethod
+    def measured(cls, problem: Problem, T: np.ndarray, Q: np.ndarray, solver: str, status: str) -> "_Candidate":
+        """Control points T (n,) s and Q (n, dof) rad re-measured and slowed onto the limits."""
         T, exact_check = _onto_exact_limits(problem, T, Q)
         torque_check = None
         if problem.torque is not None:
             T, torque_check = _onto_torque_limits(problem, T, Q)
         return cls(T, Q, float(bspline.knot_times(T)[-1] - bspline.knot_times(T)[0]), exact_check, torque_check,
-                   solution.solver, solution.status)
+                   solver, status)
+
+
+def _inside_joint_range(problem: Problem, Q: np.ndarray) -> bool:
+    """Whether every control point of ``Q`` (n, dof) is inside the joint range (so is the path)."""
+    limits = problem.robot.limits
+    return bool(np.all((Q >= limits.position_lower) & (Q <= limits.position_upper)))
 
 
 def _onto_exact_limits(problem: Problem, T: np.ndarray, Q: np.ndarray) -> tuple[np.ndarray, dict]:
-    """The solution re-measured with its exact maxima (:mod:`methods.spline_maxima`): the limits
-    are imposed only at the samples, so where a maximum between them exceeds a limit, T is
-    slowed down just onto it (velocity, acceleration, jerk scale as 1/c, 1/c^2, 1/c^3).
+    """The solution re-measured with its maxima (:mod:`methods.spline_maxima` on a grid of
+    :data:`EXACT_CHECK_SAMPLES` u per segment, Newton-refined): the limits are imposed only at the
+    samples, so where a maximum between them exceeds a limit, T is slowed down just onto it
+    (velocity, acceleration, jerk scale as 1/c, 1/c^2, 1/c^3).
 
     Returns
     -------
     T : (n,) s ;  check : dict, JSON-ready: ``ratios`` (exact maximum / limit over the joints,
         before any rescale) and ``time_rescale`` (the factor applied, 1 when none was needed)
     """
-    maxima = spline_maxima.population_maxima(T[None], Q[None])  # each (1, dof), rad/s^k
+    maxima = spline_maxima.population_maxima(T[None], Q[None], EXACT_CHECK_SAMPLES)  # each (1, dof), rad/s^k
     ratios = [float(np.max(m[0] / limit)) for m, limit in zip(maxima, (problem.velocity, problem.acceleration, problem.jerk))]
     factor = max(1.0, ratios[0], np.sqrt(ratios[1]), np.cbrt(ratios[2]))
     return T * factor, {"ratios": dict(zip(("velocity", "acceleration", "jerk"), ratios)), "time_rescale": factor}
@@ -440,9 +552,10 @@ def _tilt(count: int, tilt: float) -> np.ndarray:
     return 1.0 + tilt * np.linspace(-1.0, 1.0, count)
 
 
-def _decision_vector(increments: np.ndarray, ratios: np.ndarray) -> np.ndarray:
-    """x from increments (s) and ratios (free, ratio_columns)."""
-    return np.concatenate([np.maximum(increments, MIN_INCREMENT_S), ratios.ravel(order="F")])
+def _decision_vector(increments: np.ndarray, ratios: np.ndarray | None) -> np.ndarray:
+    """x from increments (s) and ratios (free, ratio_columns; None for a fixed path)."""
+    path = np.zeros(0) if ratios is None else np.asarray(ratios, dtype=float).ravel(order="F")
+    return np.concatenate([np.maximum(increments, MIN_INCREMENT_S), path])
 
 
 def _duration(increments: np.ndarray) -> float:
@@ -450,15 +563,18 @@ def _duration(increments: np.ndarray) -> float:
     return float(bspline.knot_times(bspline.time_control_points(increments))[-1])
 
 
-def _control_points(problem: Problem, shape: NlpShape, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """T (n,) s and Q (n, dof) rad of the free-time decision vector ``x``."""
+def _control_points(problem: Problem, shape: NlpShape, x: np.ndarray,
+                    path: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """T (n,) s and Q (n, dof) rad of the free-time decision vector ``x`` (and ``path``, the
+    ratios of a fixed path)."""
     increments = x[:shape.increments]
-    ratios = x[shape.increments:].reshape((shape.free, shape.ratio_columns), order="F")
-    interior = problem.q_start + ratios * problem.displacement  # (free, dof), ratios broadcast if shared
+    ratios = path if shape.fixed_path else x[shape.increments:].reshape((shape.free, shape.ratio_columns), order="F")
+    unit = 1.0 if shape.joint_space else problem.displacement
+    interior = problem.q_start + ratios * unit  # (free, dof), ratios broadcast if shared
     return bspline.time_control_points(increments), bspline.clamped_control_points(problem.q_start, problem.q_goal, interior)
 
 
-def _ga_parameters(problem: Problem, shape: _NlpShape, trajectory) -> tuple[np.ndarray, np.ndarray]:
+def _ga_parameters(problem: Problem, shape: NlpShape, trajectory) -> tuple[np.ndarray, np.ndarray]:
     """Increments (s) and ratios (free, ratio_columns) of a GA solution
     (a ParametricBSplineTrajectory of this shape).
 
@@ -472,3 +588,61 @@ def _ga_parameters(problem: Problem, shape: _NlpShape, trajectory) -> tuple[np.n
     else:
         ratios = (offsets @ d / max(d @ d, np.finfo(float).tiny))[:, None]
     return increments, ratios
+
+
+#: a coupled path must be certified at least this far from the obstacles between its samples, m
+PATH_CLEARANCE_M = 1e-4
+#: the fractions of the way from the decoupled path to the coupled one tried, largest first
+BACKTRACK = (0.75, 0.5, 0.25, 0.1)
+
+
+@dataclass(frozen=True)
+class TimedSpline:
+    """A B-spline path and its time law: T (n,) s, Q (n, dof) rad, and what made them."""
+
+    T: np.ndarray
+    Q: np.ndarray
+    stats: dict
+
+
+def time_law(problem: Problem, Q: np.ndarray, options: BsplineNlpOptions) -> TimedSpline | str:
+    """The shortest time law of the fixed path with joint control points ``Q`` (n, dof) under the
+    problem's limits: the NLP over the time increments only (both phases, the same solvers and
+    margin as bspline-nlp). Returns why not, in words, if it fails."""
+    shape = NlpShape(problem.dof, len(Q) - 3, options.samples, False, joint_space=True, fixed_path=True)
+    solvers, fresh = _solvers(shape, problem, options)
+    run = _Run(solvers, problem, options, built_now=fresh, path=Q[3:-3] - problem.q_start)
+    start_point = run.common_time_start()
+    if isinstance(start_point, str):
+        return start_point
+    # from the tilted phase-1 optimum, without its multipliers: IPOPT's warm start took 300
+    # iterations where a cold one takes 40 (docs/methods.md#ompl-nlp)
+    solution, message = run.phase("free_time", lambda solver: start_point(solver)[:1])
+    if message:
+        return message
+    T, _ = _control_points(problem, shape, solution.x, run.path)
+    stats = {**run.finish(), "solver": solution.solver, "status": solution.status}
+    T, stats["exact_check"] = _onto_exact_limits(problem, T, Q)
+    if problem.torque is not None:
+        T, stats["torque_check"] = _onto_torque_limits(problem, T, Q)
+    return TimedSpline(T, Q, stats)
+
+
+def ompl_time_law(problem: Problem, seed: int, ompl: OmplOptions, options: BsplineNlpOptions) -> TimedSpline | str:
+    """``ompl-nlp``: OMPL's path for ``seed``, the B-spline through it (``options.segments``
+    segments, or 2, 4, ... times as many), and its time law. Returns why not, in words."""
+    started = time.perf_counter()
+    try:
+        path = plan_path(problem, seed, ompl)
+        spline = smooth_path(problem, path.waypoints, ompl.margin_m / 2, segments=options.segments)
+    except (PathFailure, SplineFailure) as error:
+        return str(error)
+    path_time = time.perf_counter() - started
+    timed = time_law(problem, spline.control_points, options)
+    if isinstance(timed, str):
+        return f"the time law of the OMPL path failed: {timed}"
+    stats = {**path.stats, "spline_time_s": path_time - path.stats["path_time_s"], "segments": spline.segments,
+             "path_clearance_m": None if spline.clearance is None else spline.clearance.lower_bound,
+             "time_law": timed.stats, "duration_s": float(bspline.knot_times(timed.T)[-1] - bspline.knot_times(timed.T)[0])}
+    return TimedSpline(timed.T, timed.Q, stats)
+

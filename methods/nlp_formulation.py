@@ -2,7 +2,10 @@
 
 The variables are those of ``bspline-ga``: the positive increments of the time control points
 and the free interior ratio control points (one per control point shared by every joint, or
-one per joint with ``per_joint``). The objective is the duration. The constraints are a tuple
+one per joint with ``per_joint``); with ``joint_space`` the free control points are joint
+offsets from q_start (rad) instead, so a path may leave the span of q_goal - q_start (around
+obstacles); with ``fixed_path`` they are parameters, not variables (the time law of a given
+path). The objective is the duration. The constraints are a tuple
 of :class:`ConstraintBlock` (rows, and how to bound them for a Problem): :func:`kinematic_limits`
 (velocity, acceleration, jerk at the sample points) and :func:`joint_range`. A new block
 (torque at the sample points, collision) is one more function of :class:`SplineVariables`
@@ -39,6 +42,10 @@ class NlpShape:
     segments: int
     samples: int
     per_joint: bool
+    joint_space: bool = False
+    fixed_path: bool = False
+    #: what extra blocks depend on (e.g. the collision block's spec), hashable
+    extra: tuple = ()
 
     @property
     def free(self) -> int:
@@ -47,15 +54,20 @@ class NlpShape:
 
     @property
     def ratio_columns(self) -> int:
-        return self.dof if self.per_joint else 1
+        return self.dof if self.per_joint or self.joint_space else 1
 
     @property
     def increments(self) -> int:
         return self.segments + 2
 
     @property
+    def path_variables(self) -> int:
+        """Decision variables of the path (0 for a fixed path)."""
+        return 0 if self.fixed_path else self.free * self.ratio_columns
+
+    @property
     def variables(self) -> int:
-        return self.increments + self.free * self.ratio_columns
+        return self.increments + self.path_variables
 
 
 @dataclass(frozen=True)
@@ -66,7 +78,8 @@ class SplineVariables:
     ----------
     shape : NlpShape
     increments : SX (increments,) s
-    ratios : SX (free, ratio_columns), the free ratio control points
+    ratios : SX (free, ratio_columns), the free ratio control points (joint offsets from q_start,
+        rad, with ``joint_space``)
     data : SX (5 dof,) = [q_start; q_goal; velocity; acceleration; jerk]
     """
 
@@ -82,8 +95,15 @@ class SplineVariables:
 
     @property
     def x(self) -> casadi.SX:
-        """The decision vector: increments, then the ratios column-major."""
+        """The decision vector: increments, then the ratios column-major (none for a fixed path)."""
+        if self.shape.fixed_path:
+            return self.increments
         return casadi.vertcat(self.increments, casadi.vec(self.ratios))
+
+    @property
+    def path_parameters(self) -> casadi.SX:
+        """The ratios column-major as parameters (for a fixed path; empty otherwise)."""
+        return casadi.vec(self.ratios) if self.shape.fixed_path else casadi.SX(0, 1)
 
     def data_rows(self) -> list[casadi.SX]:
         """q_start, q_goal, velocity, acceleration, jerk, each an SX row (1, dof)."""
@@ -98,17 +118,36 @@ class SplineVariables:
     def segment(self, index: int) -> SegmentExpressions:
         """The power-basis coefficients of segment ``index`` (time from its 3 local increments,
         ratios from its 4 control points), from which derivatives at any u follow."""
-        k = self.shape.ratio_columns
-        rho = bspline.clamped_control_points(np.zeros(k), np.ones(k), self.ratios)  # (n, k)
         time = [sum(bspline.INCREMENT_BASIS[r, j] * self.increments[index + j] for j in range(3)) for r in range(3)]
-        return SegmentExpressions(time, bspline.BASIS @ rho[index:index + 4, :])
+        return SegmentExpressions(time, bspline.BASIS @ self.ratio_control_points()[index:index + 4, :])
+
+    def ratio_control_points(self) -> casadi.SX:
+        """Every ratio control point, SX (n, ratio_columns): three at 0, the free ones, three at
+        the goal's (1, or q_goal - q_start with ``joint_space``)."""
+        k = self.shape.ratio_columns
+        if not self.shape.joint_space:
+            return bspline.clamped_control_points(np.zeros(k), np.ones(k), self.ratios)
+        q_start, q_goal = self.data_rows()[:2]
+        return casadi.vertcat(casadi.SX.zeros(3, k), self.ratios, casadi.repmat(q_goal - q_start, 3, 1))
+
+    def unit(self) -> casadi.SX:
+        """(1, dof) the joint motion per unit of ratio: q_goal - q_start, or 1 rad with ``joint_space``."""
+        q_start, q_goal = self.data_rows()[:2]
+        return casadi.SX.ones(1, self.shape.dof) if self.shape.joint_space else q_goal - q_start
+
+    def positions(self, index: int, u: float) -> casadi.SX:
+        """The joint angles at ``u`` of segment ``index``, SX (1, dof) rad."""
+        ratio = bspline.power_derivatives(bspline.BASIS @ self.ratio_control_points()[index:index + 4, :], u)[0]
+        q_start = self.data_rows()[0]
+        to_joints = np.ones((1, self.shape.dof)) if self.shape.ratio_columns == 1 else np.eye(self.shape.dof)
+        return q_start + (ratio @ to_joints) * self.unit()
 
     def interior_positions(self) -> casadi.SX:
         """The free joint control points, SX (free, dof) rad."""
-        q_start, q_goal = self.data_rows()[:2]
+        q_start = self.data_rows()[0]
         free, dof = self.shape.free, self.shape.dof
         to_joints = np.ones((1, dof)) if self.shape.ratio_columns == 1 else np.eye(dof)
-        return casadi.repmat(q_start, free, 1) + (self.ratios @ to_joints) * casadi.repmat(q_goal - q_start, free, 1)
+        return casadi.repmat(q_start, free, 1) + (self.ratios @ to_joints) * casadi.repmat(self.unit(), free, 1)
 
 
 @dataclass(frozen=True)
@@ -178,12 +217,12 @@ def kinematic_limits(variables: SplineVariables) -> ConstraintBlock:
     Rows: every velocity row, then every acceleration row, then every jerk row (sample-major
     within each). With shared ratios joint j's velocity is ``V_rho (q_goal_j - q_start_j)``,
     so one row per sample, scaled by ``max_j |q_goal_j - q_start_j| / limit_j``, is the same
-    constraint as one row per joint; with ``per_joint`` there is one row per joint.
+    constraint as one row per joint; with ``per_joint`` (or ``joint_space``) there is one row per joint.
     """
     shape = variables.shape
     q_start, q_goal, *limits = variables.data_rows()
-    displacement = q_goal - q_start  # (1, dof)
-    if shape.per_joint:
+    displacement = variables.unit()  # (1, dof): joint motion per unit of ratio
+    if shape.ratio_columns > 1:
         scales = [displacement / limit for limit in limits]  # (1, dof) each
     else:
         scales = [casadi.mmax(casadi.fabs(displacement) / limit) for limit in limits]
@@ -240,9 +279,13 @@ class Formulation:
 
     @classmethod
     def build(cls, shape: NlpShape, block_builders=BLOCKS) -> Formulation:
+        """The formulation of ``shape`` with the blocks ``block_builders`` make; with a fixed path
+        only the blocks whose rows depend on the times are kept."""
         variables = SplineVariables.of(shape)
         blocks = tuple(build(variables) for build in block_builders)
-        p = casadi.vertcat(variables.data, *(block.parameters for block in blocks))
+        if shape.fixed_path:
+            blocks = tuple(block for block in blocks if casadi.depends_on(block.rows, variables.increments))
+        p = casadi.vertcat(variables.data, variables.path_parameters, *(block.parameters for block in blocks))
         return cls(variables, blocks, variables.x, p, variables.duration(), casadi.vertcat(*(b.rows for b in blocks)))
 
     @property
@@ -254,18 +297,20 @@ class Formulation:
         step = casadi.SX.sym("step")
         f, g = casadi.substitute([self.f, self.g], [self.variables.increments],
                                  [casadi.repmat(step, self.shape.increments, 1)])
-        return casadi.vertcat(step, casadi.vec(self.variables.ratios)), f, g
+        path = casadi.SX(0, 1) if self.shape.fixed_path else casadi.vec(self.variables.ratios)
+        return casadi.vertcat(step, path), f, g
 
-    def parameters(self, problem: Problem) -> np.ndarray:
-        """The value of ``p`` for ``problem``."""
+    def parameters(self, problem: Problem, path: np.ndarray | None = None) -> np.ndarray:
+        """The value of ``p`` for ``problem``; ``path`` (free, ratio_columns) the ratios of a fixed path."""
         data = [problem.q_start, problem.q_goal, problem.velocity, problem.acceleration, problem.jerk]
-        return np.concatenate(data + [block.values(problem) for block in self.blocks])
+        fixed = [np.asarray(path, dtype=float).ravel(order="F")] if self.shape.fixed_path else []
+        return np.concatenate(data + fixed + [block.values(problem) for block in self.blocks])
 
     def bounds(self, problem: Problem, margin: float) -> dict:
         """lbx, ubx, lbg, ubg of the free-time problem."""
         lower, upper = zip(*(block.bounds(problem, margin) for block in self.blocks))
         shape = self.shape
-        ratio_count = shape.variables - shape.increments
+        ratio_count = shape.path_variables
         return {"lbx": np.concatenate([np.full(shape.increments, MIN_INCREMENT_S), np.full(ratio_count, -np.inf)]),
                 "ubx": np.full(shape.variables, np.inf),
                 "lbg": np.concatenate(lower), "ubg": np.concatenate(upper)}

@@ -69,7 +69,7 @@ class IpoptSolver:
     ----------
     x, p, f, g : CasADi SX decision vector, parameters, objective, constraints
     tolerance, max_iter : IPOPT's ``tol`` and ``max_iter``
-    warm_options : IPOPT options for a warm start (empty for a cold one)
+    warm_options : further IPOPT options (a warm start, a Hessian approximation)
     """
 
     name = "ipopt"

@@ -33,8 +33,8 @@ def torque_limits(dynamics, samples: int):
 
     def build(variables: SplineVariables) -> ConstraintBlock:
         shape = variables.shape
-        q_start, q_goal = variables.data_rows()[:2]
-        displacement = q_goal - q_start  # (1, dof)
+        q_start = variables.data_rows()[0]
+        displacement = variables.unit()  # (1, dof): joint motion per unit of ratio
         limit = casadi.SX.sym("torque", shape.dof)
         rows, gravity_rows = [], []
         for segment, sampled in enumerate(torque_samples(shape.segments, samples)):

@@ -22,7 +22,9 @@ from methods.options import build_options
 from methods.problem import Problem
 
 #: an edge is first checked at points this far apart in the workspace (the bound does the rest), m
-EDGE_SPACING_M = 0.02
+EDGE_SPACING_M = 0.03
+#: distances further than this beyond the margin are bounded, not computed exactly, m
+EXACT_WITHIN_M = 0.03
 #: rounds of OMPL's simplification (each: reduce vertices, partial shortcuts, collapse close ones)
 SIMPLIFY_ROUNDS = 3
 #: attempts of each simplification step per round (at most; a quarter in a row without gain ends it)
@@ -167,7 +169,7 @@ class _Checker:
 
     def valid(self, q: np.ndarray) -> bool:
         self.states += 1
-        return bool(self.clearance.minimum(q[None])[0] >= self.margin)
+        return bool(self.clearance.distances(q[None], self.margin + EXACT_WITHIN_M)[0].min() >= self.margin)
 
     def edge(self, qa: np.ndarray, qb: np.ndarray) -> bool:
         """Whether the straight joint segment qa-qb keeps the margin everywhere (certified)."""
@@ -183,7 +185,7 @@ class _Checker:
                              np.zeros((len(points), len(qa)))])
 
         result = self.clearance.certify(s, along(s), along, np.zeros(len(qa)), threshold=self.margin,
-                                        first_failure=True, resolution=1e-9)
+                                        first_failure=True, resolution=1e-9, exact_below=self.margin + EXACT_WITHIN_M)
         self.configurations += result.samples
         return not result.stopped and result.lower_bound >= self.margin
 

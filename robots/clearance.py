@@ -72,12 +72,16 @@ class Clearance:
         self.lever = self.model.lever_arms(self.chain)  # (C, dof) m
         self._reach = np.linalg.norm(self.model.b - self.model.a, axis=1) / 2
 
-    def distances(self, q) -> tuple[np.ndarray, np.ndarray]:
+    def distances(self, q, exact_below: float = np.inf) -> tuple[np.ndarray, np.ndarray]:
         """Each capsule's smallest signed distance to the obstacles.
+
+        Exact where it is below ``NEAR_M`` (or is the batch's smallest); elsewhere a lower bound,
+        as it is for every pair whose bounding-ball bound exceeds ``exact_below`` (m).
 
         Parameters
         ----------
         q : (N, dof) rad
+        exact_below : m
 
         Returns
         -------
@@ -89,7 +93,7 @@ class Clearance:
         # exact where a pair can be its capsule's nearest and is near enough to matter; elsewhere
         # the lower bound, which is then above the smallest distance of the batch (exact) and
         # above NEAR_M
-        cutoff = max(float(upper.min()), NEAR_M)
+        cutoff = min(max(float(upper.min()), NEAR_M), exact_below)
         wanted = (lower <= upper.min(axis=-1, keepdims=True)) & (lower <= cutoff)
         exact = self.obstacles.distances_between(a, b, self.model.radius, wanted)  # (N, C, K)
         distance = np.where(wanted, exact, lower)
@@ -102,7 +106,7 @@ class Clearance:
 
     def certify(self, parameters, values, evaluate, third, *, threshold: float = 0.0,
                 tolerance: float = np.inf, resolution: float = 0.0, stride: int = 1,
-                first_failure: bool = False) -> CurveClearance:
+                first_failure: bool = False, exact_below: float = np.inf) -> CurveClearance:
         """The clearance along a curve, certified between samples (see the module docstring).
 
         Parameters
@@ -117,6 +121,8 @@ class Clearance:
         stride : start from every ``stride``-th of ``parameters`` (and the last); the others
             are used, without calling ``evaluate``, as the bisection reaches them
         first_failure : stop at the first sample below ``threshold``
+        exact_below : distances whose cheap bound exceeds this are not computed exactly
+            (:meth:`distances`): where only ``threshold`` matters, not the minimum, m
 
         Returns
         -------
@@ -125,7 +131,7 @@ class Clearance:
         parameters = np.asarray(parameters, dtype=float)
         third = np.asarray(third, dtype=float)
         start = np.unique(np.concatenate([np.arange(0, len(parameters), max(int(stride), 1)), [len(parameters) - 1]]))
-        points = _Points(self, parameters[start], values[:, start])
+        points = _Points(self, parameters[start], values[:, start], exact_below)
         lo, hi = np.arange(len(start) - 1), np.arange(1, len(start))  # point numbers of each interval
         index_lo, index_hi = start[:-1], start[1:]  # their indices into `parameters`, -1 off them
         dropped = np.inf
@@ -176,8 +182,9 @@ class Clearance:
 class _Points:
     """The samples a certification has computed: parameters, |q'|, |q''| and distances."""
 
-    def __init__(self, clearance: Clearance, parameter: np.ndarray, values: np.ndarray):
+    def __init__(self, clearance: Clearance, parameter: np.ndarray, values: np.ndarray, exact_below: float):
         self.clearance = clearance
+        self.exact_below = exact_below
         self.parameter = np.empty(0)
         self.speed = np.empty((0, values.shape[-1]))
         self.curvature = np.empty((0, values.shape[-1]))
@@ -187,7 +194,7 @@ class _Points:
 
     def add(self, parameter: np.ndarray, values: np.ndarray) -> np.ndarray:
         """Append samples; returns their point numbers."""
-        distance, nearest = self.clearance.distances(values[0])
+        distance, nearest = self.clearance.distances(values[0], self.exact_below)
         first = len(self.parameter)
         self.parameter = np.concatenate([self.parameter, parameter])
         self.speed = np.concatenate([self.speed, np.abs(values[1])])
