@@ -290,6 +290,9 @@ class BSplineSearchOptions:
     margin : relative safety margin of that check (critical values = limits x (1 - margin))
     time_scaling : scale every individual's time law onto the limits (docs/methods.md)
     time_range : (low, high) decoding range of the time genes, in units of D*/7 (docs/methods.md)
+    clearance_m, collision_samples, K_C : around obstacles, an individual whose path comes closer
+        than ``clearance_m`` to an obstacle at ``collision_samples`` u per segment is penalised by
+        ``K_C`` per mm of the shortfall, added to eq. (15)'s denominator like the limit penalties
     """
 
     population: int = 100
@@ -307,6 +310,9 @@ class BSplineSearchOptions:
     margin: float = 1e-3
     time_scaling: bool = True
     time_range: tuple[float, float] = (0.5, 2.0)
+    clearance_m: float = 0.005
+    collision_samples: int = 4
+    K_C: float = 10.0
 
 
 @dataclass(frozen=True)
@@ -354,6 +360,9 @@ def check_search_options(options: BSplineSearchOptions) -> None:
     deviation = getattr(options, "joint_deviation", None)
     if deviation is not None and not deviation > 0:
         raise ValueError(f"joint_deviation must be positive (or none), got {deviation}")
+    if options.collision_samples < 1 or not options.clearance_m >= 0 or not options.K_C >= 0:
+        raise ValueError(f"collision_samples must be >= 1, clearance_m and K_C >= 0, got {options.collision_samples}, "
+                         f"{options.clearance_m}, {options.K_C}")
 
 
 class BSplineGAPlanner:
@@ -464,7 +473,8 @@ def family_plan(problem: Problem, fitness: "PenaltyFitness", winner: np.ndarray,
     layout = fitness.layout
     chosen = fitness.evaluate(winner[None])
     T, dense_check = fitness.dense_check(chosen.T, chosen.R)
-    feasible = dense_check["feasible"]
+    clear = not problem.obstacles or bool(chosen.feasible[0])  # its own sampled clearance check
+    feasible = dense_check["feasible"] and clear
     trajectory = bspline.ParametricBSplineTrajectory(T[0], problem.q_start + chosen.R[0] * problem.displacement)
     stats.update({
         "genome": layout.describe(winner),
@@ -474,8 +484,9 @@ def family_plan(problem: Problem, fitness: "PenaltyFitness", winner: np.ndarray,
         "dense_check": dense_check,
         "decoding_ranges": {"low": layout.low.tolist(), "high": layout.high.tolist()},
     })
+    met = "met the limits and kept the clearance" if problem.obstacles else "met the limits"
     message = ("" if feasible else "the returned individual exceeds the limits by the method's own dense check"
-               if found_feasible else "no individual met the limits by the method's own check; returning the fittest")
+               if found_feasible else f"no individual {met} by the method's own check; returning the fittest")
     return Plan(trajectory, time.perf_counter() - started, PlanStatus.OK, stats, message)
 
 
@@ -523,6 +534,19 @@ class BSplineRandomPlanner(BSplineGAPlanner):
         return ClampedLayout(FixedShape(rng.uniform(low, high, size=(INTERIOR, 1))), time_range)
 
 
+@functools.lru_cache(maxsize=None)
+def _position_matrix(n: int, samples: int) -> np.ndarray:
+    """(segments * samples + 1, n): control points -> positions at u = 0, 1/samples, ... per
+    segment and at the very end."""
+    u = np.arange(samples) / samples
+    local = np.stack([u**3, u**2, u, np.ones_like(u)], axis=1) @ bspline.BASIS  # (samples, 4)
+    matrix = np.zeros(((n - 3) * samples + 1, n))
+    for i in range(n - 3):
+        matrix[i * samples:(i + 1) * samples, i:i + 4] = local
+    matrix[-1, -4:] = np.array([1.0, 1.0, 1.0, 1.0]) @ bspline.BASIS
+    return matrix
+
+
 @dataclass(frozen=True)
 class Evaluation:
     """A population decoded and measured by the method's own check (arrays over individuals).
@@ -562,6 +586,7 @@ class PenaltyFitness:
     def __init__(self, problem: Problem, layout, options: BSplineSearchOptions):
         self.layout = layout
         self.options = options
+        self.problem = problem
         self.scale = np.abs(problem.displacement)  # ratio derivatives -> joint derivatives
         self.critical = [np.rad2deg(limit) * (1 - options.margin)
                          for limit in (problem.velocity, problem.acceleration, problem.jerk)]
@@ -662,10 +687,23 @@ class PenaltyFitness:
                 exceeded = maximum > critical
                 penalty += weight * np.sum(np.where(exceeded, maximum, 0.0), axis=1)
                 within = within & ~np.any(exceeded, axis=1)
+        if self.problem.obstacles:
+            shortfall = np.maximum(self.options.clearance_m - self.clearances(R), 0.0)  # (pop,) m
+            penalty = penalty + self.options.K_C * 1000.0 * shortfall
+            within = within & (shortfall == 0)
         with np.errstate(invalid="ignore"):
             fitness = self.options.K / (self.options.K_t * durations + penalty)
         fitness = np.where(np.isfinite(fitness) & monotone, fitness, 0.0)
         return Evaluation(T, R, durations, ratios, fitness, within & np.isfinite(fitness) & (fitness > 0))
+
+    def clearances(self, R: np.ndarray) -> np.ndarray:
+        """(pop,) m: each individual's smallest sampled clearance to the obstacles, at
+        ``collision_samples`` u per segment (exact where below clearance_m + 3 cm, else a bound)."""
+        problem = self.problem
+        Q = problem.q_start + R * problem.displacement  # (pop, n, dof)
+        q = np.einsum("kn,pnd->pkd", _position_matrix(Q.shape[1], self.options.collision_samples), Q)
+        distance, _ = problem.clearance.distances(q.reshape(-1, problem.dof), self.options.clearance_m + 0.03)
+        return distance.min(axis=1).reshape(len(R), -1).min(axis=1)
 
     def __call__(self, values: np.ndarray):
         evaluation = self.evaluate(values)

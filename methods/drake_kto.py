@@ -18,7 +18,11 @@ own clamped uniform vector) and ``T`` a decision variable. The program minimises
 
 The path is searched freely (every control point of every joint), not only along the straight
 joint line. The initial guess is the straight line with clamped ends, its duration the shortest
-for which that line satisfies the bounds (the same convex-hull test): a feasible start. Why
+for which that line satisfies the bounds (the same convex-hull test): a feasible start. Around
+obstacles Drake's ``MinimumDistanceLowerBoundConstraint`` (SceneGraph's signed distances of the
+robot's capsules to the obstacles, :mod:`robots.drake_scene`) keeps ``clearance_m`` at
+``collision_samples`` values of s per knot span, and ``init = "ompl"`` starts from ``ompl-nlp``'s
+solution for the same seed (least-squares fitted on this spline's basis) instead of the line. Why
 graded knots and 20 control points (a velocity-bound motion loses 25 % with 10 uniform ones):
 ``docs/methods.md#drake-kto``.
 
@@ -31,12 +35,14 @@ is a FAILED plan with that status.
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Literal
 
 import numpy as np
 
+from methods.ompl_path import OmplOptions
 from methods.options import build_options
+from methods import bspline
 from methods.plan import Plan, PlanStatus, stationary_plan
 from methods.problem import Problem
 
@@ -46,6 +52,9 @@ if TYPE_CHECKING:
 
 # pydrake is imported where it is used: importing it costs ~0.5 s, which every `import methods`
 # would otherwise pay
+
+#: pairs closer than the clearance plus this enter Drake's minimum-distance constraint, m
+INFLUENCE_M = 0.05
 
 #: the shortest duration of the initial guess, s (a motion of zero length still needs T > 0)
 _MIN_GUESS_DURATION = 1e-3
@@ -63,6 +72,10 @@ class DrakeKtoOptions:
     solver : "snopt" or "ipopt"; None (the default) is SNOPT where Drake's build has it, else IPOPT
     effort_samples : normalised times, uniform in [0, 1] with both ends, at which torque limits
         are imposed (problems with torque limits only); at least 2
+    init : "line" (the straight joint line) or "ompl" (``ompl-nlp``'s solution for the seed)
+    ompl : the OMPL path's options for ``init="ompl"`` (``methods.ompl_path.OmplOptions``)
+    clearance_m : around obstacles, the signed distance every capsule keeps at the samples, m
+    collision_samples : values of s per knot span (its start included) where it is kept
     """
 
     order: int = 4
@@ -70,6 +83,10 @@ class DrakeKtoOptions:
     knots: Literal["graded", "uniform"] = "graded"
     solver: Literal["snopt", "ipopt"] | None = None
     effort_samples: int = 50
+    init: Literal["line", "ompl"] = "line"
+    ompl: dict = field(default_factory=dict)
+    clearance_m: float = 0.005
+    collision_samples: int = 3
 
 
 class DrakeKtoPlanner:
@@ -88,6 +105,12 @@ class DrakeKtoPlanner:
                              f"got {self.options.control_points}")
         if self.options.effort_samples < 2:
             raise ValueError(f"option 'effort_samples': at least 2, got {self.options.effort_samples}")
+        if self.options.collision_samples < 1:
+            raise ValueError(f"option 'collision_samples': at least 1, got {self.options.collision_samples}")
+        if not self.options.clearance_m >= 0:
+            raise ValueError(f"option 'clearance_m': expected a number >= 0, got {self.options.clearance_m}")
+        self.ompl = OmplOptions.from_option(self.options.ompl)
+        self.stochastic = self.options.init == "ompl"
         from pydrake.solvers import IpoptSolver, SnoptSolver
 
         name = self.options.solver or ("snopt" if SnoptSolver().available() else "ipopt")
@@ -103,10 +126,17 @@ class DrakeKtoPlanner:
             return Plan(None, time.perf_counter() - start, PlanStatus.FAILED, {},
                         "the robot's URDF gives no effort limits, so its Drake plant has no actuators to bound")
         knots = knot_vector(self.options.order, self.options.control_points, self.options.knots)
-        guess = straight_line_guess(problem, self.options.order, self.options.control_points, knots)
+        stats = {}
+        if self.options.init == "ompl":
+            guess = self._ompl_guess(problem, seed, knots, stats)
+            if isinstance(guess, str):
+                return Plan(None, time.perf_counter() - start, PlanStatus.FAILED, stats, guess)
+        else:
+            guess = straight_line_guess(problem, self.options.order, self.options.control_points, knots)
         optimization = self._program(problem, guess)
+        keep = self._keep_clear(problem, optimization, knots) if problem.obstacles else None
         result = self._solver.Solve(optimization.prog())
-        stats = {"solver": result.get_solver_id().name(), "success": bool(result.is_success()),
+        stats = {**stats, "solver": result.get_solver_id().name(), "success": bool(result.is_success()),
                  "solution_result": result.get_solution_result().name,
                  "solver_status": _solver_status(result.get_solver_details()),
                  "initial_duration_s": guess.end_time(),
@@ -117,7 +147,52 @@ class DrakeKtoPlanner:
             return Plan(None, time.perf_counter() - start, PlanStatus.FAILED, stats,
                         f"{stats['solver']} failed: {stats['solution_result']} (status {stats['solver_status']})")
         trajectory = DrakeBsplineTrajectory(optimization.ReconstructTrajectory(result))
+        del keep  # the scene outlives the solve
         return Plan(trajectory, time.perf_counter() - start, PlanStatus.OK, stats)
+
+    def _keep_clear(self, problem: Problem, optimization, knots: np.ndarray):
+        """Add the clearance constraint at ``collision_samples`` values of s per knot span;
+        returns what must outlive the solve (the Drake scene and the constraint)."""
+        from pydrake.multibody.inverse_kinematics import MinimumDistanceLowerBoundConstraint
+
+        from robots.drake_scene import build_scene
+
+        scene = build_scene(problem.robot, problem.obstacles)
+        constraint = MinimumDistanceLowerBoundConstraint(scene.plant, self.options.clearance_m, scene.plant_context,
+                                                         influence_distance_offset=INFLUENCE_M)
+        spans = np.unique(knots)
+        fractions = np.arange(self.options.collision_samples) / self.options.collision_samples
+        for low, high in zip(spans[:-1], spans[1:]):
+            for s in low + fractions * (high - low):
+                if 0 < s < 1:  # the ends are the task's, clear already
+                    optimization.AddPathPositionConstraint(constraint, float(s))
+        return scene, constraint
+
+    def _ompl_guess(self, problem: Problem, seed: int, knots: np.ndarray, stats: dict):
+        """ompl-nlp's solution for ``seed`` fitted on this spline's basis (least squares over 20
+        samples per knot span, three control points clamped at each end), or why there is none."""
+        from pydrake.math import BsplineBasis
+        from pydrake.trajectories import BsplineTrajectory
+
+        from methods.bspline_nlp import BsplineNlpOptions, ompl_time_law
+
+        decoupled = ompl_time_law(problem, seed, self.ompl, BsplineNlpOptions(segments=20, samples=8))
+        if isinstance(decoupled, str):
+            return decoupled
+        stats["decoupled"] = decoupled.stats
+        timed = bspline.ParametricBSplineTrajectory(decoupled.T, decoupled.Q)
+        basis = BsplineBasis(self.options.order, list(knots))
+        s = np.unique(np.concatenate([np.linspace(a, b, 20) for a, b in zip(np.unique(knots)[:-1], np.unique(knots)[1:])]))
+        values = np.array([[basis.EvaluateBasisFunctionI(i, float(x)) for i in range(basis.num_basis_functions())]
+                           for x in s])  # (K, n)
+        q = timed.evaluate(s * timed.duration)[0]  # (K, dof)
+        fixed = np.zeros((basis.num_basis_functions(), problem.dof))
+        fixed[:3], fixed[-3:] = problem.q_start, problem.q_goal
+        free = slice(3, basis.num_basis_functions() - 3)
+        inner, *_ = np.linalg.lstsq(values[:, free], q - values @ fixed, rcond=None)
+        fixed[free] = inner
+        return BsplineTrajectory(BsplineBasis(self.options.order, list(knots * timed.duration)),
+                                 [row.reshape(-1, 1) for row in fixed])
 
     def _program(self, problem: Problem, guess: BsplineTrajectory) -> KinematicTrajectoryOptimization:
         """The optimisation program of ``problem``, starting from ``guess``."""

@@ -21,6 +21,7 @@ from bench.report import torque as torque_report
 from bench.report import markdown as md
 from bench.report.aggregate import median_duration_run, method_aggregate, spread
 from bench.report.confidence import median_interval, sign_test, wilson_interval
+from bench.report.obstacles import obstacles_section
 from bench.report.pairing import (OPTIMISERS, best_known, excess_over_best_known, family, nlp_labels,
                                   nlp_partner, option, per_seed_excess)
 from bench.report.path_matters import path_section
@@ -75,7 +76,9 @@ METHOD_DESCRIPTIONS = {
     "bspline-nlp": (
         "CasADi (SQP with qpOASES, or IPOPT) over the same B-spline parameters as bspline-ga: a local "
         "optimum of the GA's own parametrization from its start (with starts > 1 the best of the uniform start "
-        "and random ones drawn from the seed); with more segments it approaches the certified bound."),
+        "and random ones drawn from the seed); with more segments it approaches the certified bound. Around "
+        "obstacles its control points are free joint offsets and a collision block keeps its path clear at "
+        "sample points (init \"ompl\": from ompl-nlp's solution of the same seed)."),
     "bspline-cmaes": (
         "CMA-ES (the cmaes package, restarts with a doubled population) over exactly bspline-ga's genes, box "
         "and fitness, with its 10,000 evaluations: the same family and budget searched by another optimiser."),
@@ -94,7 +97,15 @@ METHOD_DESCRIPTIONS = {
     "drake-kto": (
         "Drake's KinematicTrajectoryOptimization: a B-spline path and its duration optimised "
         "together under velocity, acceleration and jerk bounds; it searches the path freely, not "
-        "only the straight line."),
+        "only the straight line (around obstacles with Drake's minimum-distance constraint, from the "
+        "straight line or, init \"ompl\", from ompl-nlp's solution)."),
+    "ompl-nlp": (
+        "The MoveIt-style pipeline, path first and time second: OMPL's RRT-Connect and shortcutting, a "
+        "collision-free B-spline through that path, and the jerk-limited time-optimal law along it (the NLP "
+        "over the time control points only)."),
+    "ompl-toppra": (
+        "The same OMPL path and B-spline timed by TOPP-RA (velocity and acceleration only): the judge rejects "
+        "it for jerk; it is the velocity/acceleration reference of the decoupled pipeline."),
 }
 
 #: how each method treats torque limits, added to its description where a task has them
@@ -165,6 +176,7 @@ def render(out_dir: Path) -> Path:
         report.paper_reproduction(),
         report.optimality(),
         path_section(results),
+        report.obstacles(),
         report.segments(),
         report.planning_time(),
         report.aggregates(),
@@ -622,7 +634,8 @@ class _Report:
             return []
         for label in results.methods:
             seeds = [_best_so_far(row) for row in results.runs(task, label)]
-            seeds = [series for series in seeds if series is not None]
+            # a seed whose optimiser never accepted an individual has nothing to draw
+            seeds = [series for series in seeds if series is not None and np.isfinite(series[1]).any()]
             if not seeds:
                 continue
             derived |= any(exact is False for _, _, exact in seeds)
@@ -753,6 +766,10 @@ class _Report:
             "infinite gap (∞), so the median is ∞ when more than half the runs failed. *95 % CI*: of the "
             "median gap, ∞ counted.", "",
             md.table(["method", "n", *STATUSES, "success", "median gap", "95 % CI", "IQR", "worst"], rows)])
+
+    # ----------------------------------------------------------------------------- obstacles
+    def obstacles(self) -> str | None:
+        return obstacles_section(self.results, self.robot, self.figures_dir, self.styles)
 
     # -------------------------------------------------------------------------------- robots
     def robots(self) -> str | None:

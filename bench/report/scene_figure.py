@@ -67,8 +67,10 @@ def scene_figure(obstacles, postures: dict[str, tuple], paths: dict[str, np.ndar
             ax.plot(*xyz.T, color=styles[label].color, linestyle=styles[label].linestyle, lw=width)
         ax.set(xlim=(middle[0] - half, middle[0] + half), ylim=(middle[1] - half, middle[1] + half),
                zlim=(middle[2] - half, middle[2] + half))
-        ax.set_box_aspect((1, 1, 1), zoom=1.05)
+        ax.set_box_aspect((1, 1, 1), zoom=1.05 if index == 0 else 1.25)
         ax.view_init(elev=elevation, azim=azimuth)
+        if index == 1:
+            ax.set_proj_type("ortho")  # a plan view without perspective
         ax.set_xlabel("x (m)", fontsize=8)
         ax.set_ylabel("y (m)", fontsize=8)
         ax.set_zlabel("z (m)", fontsize=8)

@@ -37,6 +37,8 @@ FAMILY_COLORS = {
     "drake-kto": "#7b4173",
     "bspline-cmaes": "#393b79",
     "bspline-de": "#e7ba52",
+    "ompl-nlp": "#bd9e39",
+    "ompl-toppra": "#9edae5",
 }
 
 #: colours for method names not (yet) in FAMILY_COLORS, picked by a hash of the name
@@ -51,6 +53,8 @@ VARIANTS = {
     "bspline-nlp-multistart": ((6.0, 1.5, 1.2, 1.5), "D"),
     "bspline-cmaes-wide": ((5.0, 2.0), "s"),
     "bspline-de-wide": ((5.0, 2.0), "s"),
+    "bspline-nlp-from-ompl": ((6.0, 1.5, 1.2, 1.5), "D"),
+    "drake-kto-from-ompl": ((6.0, 1.5, 1.2, 1.5), "D"),
 }
 
 #: dashes and markers a variant label not in VARIANTS is hashed onto
