@@ -147,6 +147,9 @@ def build_parser() -> argparse.ArgumentParser:
                            "side and round, default 3)")
     perf.add_argument("--warmup", metavar="N", type=_non_negative_int,
                       help="untimed runs first (default 1)")
+    perf.add_argument("--collision", action="store_true",
+                      help="time the judge's collision check instead: the Panda against the ten obstacles of the "
+                           "obstacles suite's clutter scene, per judge sample (--repeats applies)")
     against = perf.add_argument_group(
         "the planning-time gate", "--against REV times revision REV of the git checkout of the current "
         "directory and that checkout's working tree side by side, alternating them in fresh processes over "
@@ -259,6 +262,15 @@ def _perf(args, command: str) -> int:
         raise InputError("--rounds and --time-factor belong to --against REV")
     if args.scaling is not None:
         return _scaling(args)
+    if args.collision:
+        if args.methods or args.robot or args.task:
+            raise InputError("--collision times the judge, not the methods: no --methods, --robot or --task")
+        from bench.perf.collision_check import format_collision_perf, run_collision_perf
+
+        result = run_collision_perf(repeats=10 if args.repeats is None else args.repeats)
+        print(format_collision_perf(result))
+        _write_json(args.json, result)
+        return OK
     from bench.perf.planning_time import format_perf, perf_task, run_perf
 
     if args.task is not None and args.robot is not None:

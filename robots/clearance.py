@@ -105,8 +105,8 @@ class Clearance:
         return self.distances(q)[0].min(axis=1)
 
     def certify(self, parameters, values, evaluate, third, *, threshold: float = 0.0,
-                tolerance: float = np.inf, resolution: float = 0.0, stride: int = 1,
-                first_failure: bool = False, exact_below: float = np.inf) -> CurveClearance:
+                tolerance: float = np.inf, relative_tolerance: float = 0.0, resolution: float = 0.0,
+                stride: int = 1, first_failure: bool = False, exact_below: float = np.inf) -> CurveClearance:
         """The clearance along a curve, certified between samples (see the module docstring).
 
         Parameters
@@ -116,7 +116,8 @@ class Clearance:
         evaluate : callable (K,) parameters -> (3, K, dof) the same, anywhere on the curve
         third : (dof,) a bound of |d3q/ds3| on the whole curve
         threshold : m, the clearance to certify
-        tolerance : m, refine until the smallest sample is within this of the true minimum
+        tolerance, relative_tolerance : refine until the smallest sample is within
+            max(tolerance, relative_tolerance x |smallest sample|) of the true minimum, m
         resolution : intervals no wider than this are not split (their bound is what it is)
         stride : start from every ``stride``-th of ``parameters`` (and the last); the others
             are used, without calling ``evaluate``, as the bisection reaches them
@@ -142,7 +143,8 @@ class Clearance:
             if not len(lo):
                 return points.result(dropped)
             bound = self._interval_bounds(points, lo, hi, third)
-            need = (bound < minimum - tolerance) | ((minimum >= threshold) & (bound < threshold))
+            need = ((bound < minimum - max(tolerance, relative_tolerance * abs(minimum)))
+                    | ((minimum >= threshold) & (bound < threshold)))
             final = ~need | (points.parameter[hi] - points.parameter[lo] <= resolution)
             if final.any():
                 dropped = min(dropped, float(bound[final].min()))

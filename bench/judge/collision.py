@@ -5,9 +5,10 @@ On each chunk of the judge's samples, ``robots.clearance.Clearance.certify`` bou
 everywhere between them from the samples themselves: over half a sample step tau a joint moves at
 most ``|qd| tau + |qdd| tau^2/2 + J tau^3/6``, J the largest jerk the judge sees on the chunk (its
 analytic jerk, the finite differences of qdd) or the limit, whichever is larger, and a capsule at
-most its lever arms times that. Where the bound is not conclusive (or is further than
-:data:`CLEARANCE_TOLERANCE_M` below the smallest sample) the interval is cut, at the judge's own
-samples first, then at new times, down to :data:`RESOLUTION_S`. The motion is collision-free when
+most its lever arms times that. Where the bound is not conclusive (or is further below the
+smallest sample than the tolerance: :data:`CLEARANCE_TOLERANCE_M`, or a tenth of the clearance
+if more) the interval is cut, at the judge's own samples first, then at new times, down to
+:data:`RESOLUTION_S`. The motion is collision-free when
 the certified bound is positive. The rules and why: ``docs/judge.md#collision``.
 """
 
@@ -18,8 +19,10 @@ import numpy as np
 from bench.judge.sampling import evaluate_checked
 from methods.problem import Problem
 
-#: the reported min clearance is within this of the true minimum over the motion, m
+#: the reported min clearance is within max(CLEARANCE_TOLERANCE_M, CLEARANCE_TOLERANCE_RELATIVE x
+#: |min clearance|) above the true minimum over the motion (docs/judge.md#collision), m
 CLEARANCE_TOLERANCE_M = 1e-4
+CLEARANCE_TOLERANCE_RELATIVE = 0.1
 #: intervals this short are not cut further, s
 RESOLUTION_S = 1e-9
 #: the check starts from every STRIDE-th sample of the judge (and bisects towards the others)
@@ -47,7 +50,8 @@ def check_collision(problem: Problem, trajectory, t: np.ndarray, x: np.ndarray):
     third = np.maximum(jerk, problem.jerk)
     result = problem.clearance.certify(
         t, x[:3], lambda s: evaluate_checked(trajectory, s, problem.dof)[:3], third,
-        tolerance=CLEARANCE_TOLERANCE_M, resolution=RESOLUTION_S, stride=STRIDE)
+        tolerance=CLEARANCE_TOLERANCE_M, relative_tolerance=CLEARANCE_TOLERANCE_RELATIVE,
+        resolution=RESOLUTION_S, stride=STRIDE)
     findings = {}
     if result.lower_bound <= 0:
         findings[("collision",)] = (-result.lower_bound, describe(problem, result))

@@ -46,8 +46,8 @@ class Verdict:
     reasons : list of str, what failed, in words, with the joint (1-based) and the time
     violated : tuple of the violated constraint names, from :data:`CONSTRAINTS`, in that order
     min_clearance_m : m, the smallest signed distance between the robot's collision model and
-        the task's obstacles over the motion (negative: the deepest penetration found), within
-        ``collision.CLEARANCE_TOLERANCE_M`` above the true minimum; None without obstacles or
+        the task's obstacles over the motion (negative: the deepest penetration found), above the
+        true minimum by at most 0.1 mm or a tenth of itself (``collision``); None without obstacles or
         when the trajectory could not be evaluated
     """
 

@@ -28,7 +28,7 @@ from bench.report import markdown as md
 from bench.perf.calibration import calibration_times, timed
 from bench.errors import InputError
 from bench.perf.judge_time import format_judge_timing, judge_timing
-from bench.perf.tasks import PAPER_TASK, PerfTask
+from bench.perf.tasks import PAPER_TASK, TASK_OF, PerfTask
 from bench.sweep.metadata import cpu_description, git_state
 from bench.sweep.suite import load_suite
 
@@ -107,7 +107,9 @@ def run_perf(methods: list[str] | None = None, repeats: int = 10, warmup: int = 
     outside a git checkout), ``repeats``, ``warmup``, ``calibration_s`` (median of the
     calibration workload), ``calibration`` (its runs before and after), ``machine``, ``judge``
     (:func:`bench.perf.judge_time.judge_timing` on the task; None with ``robot_names``), and
-    ``methods`` {name (a label with ``task``): figures, see :func:`measure`}; with ``robot_names`` the ``methods``
+    ``methods`` {name (a label with ``task``): figures, see :func:`measure`; without ``task`` the
+    methods of ``tasks.TASK_OF`` are timed on their own task, named in their entry's ``task``};
+    with ``robot_names`` the ``methods``
     keys are ``name@robot``, each entry has its ``robot`` and ``task``, ``task`` is None and
     ``robots`` lists them, and ``per_evaluation_ratio`` {name: {robot: {median, min}}} (time per
     evaluation / the first robot's) covers the methods that count evaluations
@@ -130,10 +132,13 @@ def run_perf(methods: list[str] | None = None, repeats: int = 10, warmup: int = 
     before = calibration_times(CALIBRATION_REPEATS)
     figures = {}
     for name in names:
-        entries = measure_each(planners[name](), [problem for _, problem in problems.values()], repeats, warmup)
-        for (robot, (task_name, _)), entry in zip(problems.items(), entries):
+        timed_on = problems
+        if robot_names is None and task is None and name in TASK_OF:  # a pipeline around obstacles: on its scene
+            timed_on = {None: (TASK_OF[name].label, TASK_OF[name].problem())}
+        entries = measure_each(planners[name](), [problem for _, problem in timed_on.values()], repeats, warmup)
+        for (robot, (task_name, _)), entry in zip(timed_on.items(), entries):
             if robot is None:
-                figures[name] = entry
+                figures[name] = entry if timed_on is problems else {"task": task_name, **entry}
             else:
                 figures[f"{name}@{robot}"] = {"robot": robot, "task": task_name, **entry}
     after = calibration_times(CALIBRATION_REPEATS)
@@ -294,7 +299,8 @@ def format_perf(result: dict) -> str:
         stats = ", ".join(f"{key} {md.elapsed(value)}" for key, value in entry["stats_time_s"].items())
         if entry["failed"]:
             stats = f"{entry['failed']} failed" + (f" ({entry['error']})" if entry["error"] else "") + (f"; {stats}" if stats else "")
-        rows.append([name,
+        own_task = f" (on {entry['task']})" if entry.get("task") and not entry.get("robot") else ""
+        rows.append([name + own_task,
                      *(md.elapsed(times[k]) if times else "—" for k in ("median", "min", "max")),
                      md.elapsed(claimed["median"]) if claimed else "—",
                      f"{entry['ratio_to_calibration']:.4g}" if entry["ratio_to_calibration"] is not None else "—",

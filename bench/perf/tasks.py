@@ -64,3 +64,11 @@ DYNAMICS_TASK = PerfTask("dynamics", "table4", skip=("bspline-cmaes", "bspline-d
 
 #: the tasks ``trajbench perf --against`` times every method on, in this order
 GATE_TASKS: tuple[PerfTask, ...] = (PAPER_TASK, DYNAMICS_TASK)
+
+#: a scene of the obstacles suite: what plain ``trajbench perf`` times the OMPL pipelines on
+OBSTACLES_TASK = PerfTask("obstacles", "pillar")
+#: methods plain ``trajbench perf`` times on another task than the paper's (the pipelines that plan
+#: around obstacles: on the paper's task they would only time the straight line)
+TASK_OF = {"ompl-nlp": OBSTACLES_TASK, "ompl-toppra": OBSTACLES_TASK}
+#: the scene of ten obstacles the judge's collision check is timed on (``trajbench perf --collision``)
+COLLISION_TASK = PerfTask("obstacles", "clutter")

@@ -165,7 +165,8 @@ def test_certify_bounds_the_clearance_between_samples(panda):
     q1 = np.array([1.5, 0.3, 0.2, -1.5, 0.3, 2.0, 0.5])
     evaluate, third = _line(q0, q1, 1.0)
     t = np.linspace(0.0, 1.0, 1001)
-    result = clearance.certify(t, evaluate(t), evaluate, third, tolerance=1e-4, resolution=1e-9, stride=16)
+    result = clearance.certify(t, evaluate(t), evaluate, third, tolerance=1e-4, relative_tolerance=0.0,
+                               resolution=1e-9, stride=16)
     dense = np.linspace(0.0, 1.0, 200001)
     dense_minimum = min(clearance.minimum(evaluate(part)[0]).min() for part in np.array_split(dense, 20))
     # both minima are attained, so above the true one; the bound is below it, by at most 1e-4
