@@ -203,3 +203,24 @@ def test_without_time_scaling_the_dense_check_decides_feasibility(paper_problem)
         assert plan.stats["feasible_by_own_check"] == (max(check["ratios"].values()) <= 1)
         if plan.stats["feasible_by_own_check"]:
             assert judge(paper_problem, plan.trajectory).feasible
+
+
+def test_a_path_into_an_obstacle_is_penalised(pillar):
+    """A path near the straight line goes through the pillar: the GA's own check marks it
+    infeasible there, and its fitness falls by K_C per mm of the clearance shortfall."""
+    from methods import Problem
+    from methods.bspline_ga import BSplineGAPlanner, PenaltyFitness
+
+    planner = BSplineGAPlanner(per_joint=True)
+    free = Problem(pillar.robot, pillar.q_start, pillar.q_goal)
+    scores = {}
+    for name, problem in (("free", free), ("pillar", pillar)):
+        fitness = PenaltyFitness(problem, planner.layout(problem, (0.1, 0.1), np.random.default_rng(0)), planner.options)
+        genes = np.full((1, fitness.layout.low.size), 0.1)
+        scores[name] = (fitness, fitness.evaluate(genes))
+    fitness, evaluation = scores["pillar"]
+    shortfall = planner.options.clearance_m - fitness.clearances(evaluation.R)[0]
+    assert shortfall > 0.05  # deep in the pillar
+    assert scores["free"][1].feasible[0] and not evaluation.feasible[0]
+    o = planner.options
+    assert evaluation.fitness[0] == pytest.approx(o.K / (o.K_t * evaluation.durations[0] + o.K_C * 1000 * shortfall))

@@ -119,3 +119,20 @@ def test_effort_bounds_with_the_payload_give_a_torque_feasible_motion(dynamics_p
     verdict = judge(dynamics_problem, plan.trajectory)
     assert verdict.feasible, verdict.reasons
     assert verdict.duration_s >= lower_bound(dynamics_problem)
+
+
+def test_around_an_obstacle_from_the_straight_line(pillar, drake_clearance):
+    """The straight line sweeps the arm through the pillar; KTO with Drake's minimum-distance
+    constraint goes around it, judge-feasible, and Drake's own dense check agrees."""
+    plan = DrakeKtoPlanner().plan(pillar)
+    assert plan.status is PlanStatus.OK, plan.message
+    verdict = judge(pillar, plan.trajectory)
+    assert verdict.feasible, verdict.reasons
+    assert verdict.min_clearance_m > 0
+    t = np.linspace(0.0, plan.trajectory.duration, 600)
+    assert drake_clearance(pillar, plan.trajectory.evaluate(t)[0]) > 0
+
+
+def test_ompl_init_needs_a_valid_ompl_option():
+    with pytest.raises(ValueError, match="option 'ompl'"):
+        DrakeKtoPlanner(init="ompl", ompl={"budget": 1})

@@ -73,7 +73,7 @@ def test_distances_to_spheres_equal_drakes_to_1e_9_m(panda):
 
 
 def test_distances_to_boxes_equal_the_minimum_of_drakes_exact_point_query(panda):
-    """For capsule-box pairs Drake's pair query falls back to FCL's GJK/EPA (off by up to ~1e-4 m),
+    """For capsule-box pairs Drake's pair query falls back to FCL's GJK/EPA (off by up to 7e-4 m),
     so the reference is Drake's exact point-to-box query (``ComputeSignedDistanceToPoint``)
     minimised along the segment; the pair query is checked to its own accuracy."""
     from scipy.optimize import minimize_scalar
@@ -100,7 +100,7 @@ def test_distances_to_boxes_equal_the_minimum_of_drakes_exact_point_query(panda)
                     reference = min(best.fun, point_distance(0.0), point_distance(1.0)) - panda.collision.radius[c]
                     assert mine[c, k] == pytest.approx(reference, abs=1e-9)
                     assert mine[c, k] <= drake_pairs[c, k] + 1e-9  # FCL's answer is a distance it attained
-                    assert drake_pairs[c, k] - mine[c, k] < 2e-4
+                    assert drake_pairs[c, k] - mine[c, k] < 1e-3  # GJK's error: 6.8e-4 m seen on 1506 pairs
                     checked += 1
                 elif drake_pairs[c, k] < -1e-3:
                     assert mine[c, k] == pytest.approx(drake_pairs[c, k], abs=2e-6)  # EPA's accuracy
