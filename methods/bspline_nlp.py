@@ -233,7 +233,10 @@ class BsplineNlpPlanner:
     ``duration_s``; the per-phase figures are those of the ``init`` start. With ``starts > 1``
     also ``starts`` (per start: ``duration_s`` or None, ``status``, ``iterations``) and
     ``best_start`` (the index of the returned one; 0 is the ``init`` start). A plan fails when
-    every start failed, with the ``init`` start's message.
+    every start failed, with the ``init`` start's message, except with ``init="ompl"``: a local
+    search from a feasible start, it returns its last iterate made safe (``converged`` False) or,
+    where that ends slower than the start, the start itself (``kept_decoupled``), plus
+    ``decoupled`` (ompl-nlp's stats), ``backtrack`` and ``path_clearance_m``.
     """
 
     name = "bspline-nlp"
