@@ -233,9 +233,13 @@ def _declared_methods(name: str) -> list[str]:
     return [m["name"] for m in tomllib.loads((SUITES_DIR / f"{name}.toml").read_text()).get("methods", [])]
 
 
-def test_paper_suite_lists_every_registered_method():
-    missing = set(methods.REGISTRY) - set(_declared_methods("paper"))
+def test_paper_suite_lists_every_registered_method_but_the_pipelines_around_obstacles():
+    """The OMPL pipelines plan around obstacles (the paper's task has none, and its AUBO no
+    collision model): they belong to the obstacles suite instead."""
+    around_obstacles = {"ompl-nlp", "ompl-toppra"}
+    missing = set(methods.REGISTRY) - around_obstacles - set(_declared_methods("paper"))
     assert not missing, f"add {sorted(missing)} to bench/suites/paper.toml"
+    assert around_obstacles <= set(_declared_methods("obstacles"))
 
 
 @pytest.mark.parametrize("name", ["paper", "segments", "quick"])
