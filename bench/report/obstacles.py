@@ -87,19 +87,22 @@ def _coupled_vs_decoupled(results, scenes: list[str]) -> list[str]:
              "negative where it collides.", ""]
     header = ["scene", "bound (s)", "line clearance (mm)", decoupled] + [part for label in coupled
                                                                           for part in (label, "ratio")]
-    table, pairs = [], {label: [] for label in coupled}
+    table, lengths, pairs = [], [], {label: [] for label in coupled}
     for task in scenes:
         base = {row["seed"]: row for row in results.runs(task, decoupled) if row["feasible"]}
         line = [row.get("min_clearance_m") for row in results.runs(task, "ruckig")]
         cells = [task, md.seconds(results.lower_bound(task)), _mm(line[0]) if line and line[0] is not None else "—",
                  _median_duration(base.values())]
+        length_cells = [task, _median_length(results, base.values()), _median_length(results, results.runs(task, "ruckig"))]
         for label in coupled:
             runs = {row["seed"]: row for row in results.runs(task, label) if row["feasible"]}
             ratios = [runs[seed]["duration_s"] / base[seed]["duration_s"] for seed in sorted(runs) if seed in base]
             pairs[label] += [(task, seed, runs[seed]["duration_s"] / base[seed]["duration_s"])
                              for seed in sorted(runs) if seed in base]
             cells += [_median_duration(runs.values()), f"{statistics.median(ratios):.3f}" if ratios else "—"]
+            length_cells.append(_median_length(results, runs.values()))
         table.append(cells)
+        lengths.append(length_cells)
     lines += [md.table(header, table), ""]
     summary = []
     for label in coupled:
@@ -120,6 +123,10 @@ def _coupled_vs_decoupled(results, scenes: list[str]) -> list[str]:
               f"{md.percent(TARGET, 0, signed=False)} faster.", "",
               md.table(["coupled", "scenes", "median ratio", "95 % CI", "faster", f"target (≥ {TARGET:.0%})"], summary),
               ""]
+    lines += ["Why: the joint-space length of each path (rad, sum over the motion of |dq|; median over the "
+              "feasible seeds), beside the straight line's. The decoupled path is OMPL's, shortened by its "
+              "simplifier, then fixed; the coupled ones start there and may straighten it.", "",
+              md.table(["scene", decoupled, "straight line", *coupled], lengths), ""]
     return lines
 
 
@@ -153,6 +160,17 @@ def _scene_figures(results, scenes: list[str], robot_of, figures_dir: Path, styl
                             figures_dir / f"scene_{task}.png", title=task)
         lines += [f"![scene {task}]({FIGURES_DIR}/{path.name})", "", f"*Figure: scene `{task}`.*", ""]
     return lines
+
+
+def _median_length(results, rows) -> str:
+    """The median joint-space length of the rows' stored trajectories, rad; "—" without any."""
+    lengths = []
+    for row in rows:
+        path = results.trajectory_file(row)
+        if path is not None:
+            q = np.asarray(read_npz(path)["q"])
+            lengths.append(float(np.linalg.norm(np.diff(q, axis=0), axis=1).sum()))
+    return f"{statistics.median(lengths):.2f}" if lengths else "—"
 
 
 def _median_duration(rows) -> str:
