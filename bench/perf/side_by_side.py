@@ -9,7 +9,9 @@ then ``repeats`` timed samples each (a sample repeats the plan for :data:`SAMPLE
 once). Per round and side the median time per plan is kept; the ratio and its interval come
 from the paired rounds (:mod:`bench.perf.ratio_interval`). A method is a regression when the
 interval's lower end is above ``time_factor``. Methods (or tasks) that only one side has are
-timed on that side and reported as new or removed. Why, and what it measured: ``docs/perf.md``.
+timed on that side and reported as new or removed. The pipelines around obstacles
+(``tasks.TASK_OF``) are left out unless named: on the gate's obstacle-free tasks they would time
+a straight line (plain ``perf`` times them on their scene). Why, and what it measured: ``docs/perf.md``.
 """
 
 from __future__ import annotations
@@ -29,7 +31,7 @@ from bench.errors import EnvironmentFailure, InputError
 from bench.perf.git_revision import checkout_of, resolve, temporary_worktree, working_tree
 from bench.perf.planning_time import machine_info
 from bench.perf.ratio_interval import RESAMPLES, SEED, paired_ratio
-from bench.perf.tasks import GATE_TASKS
+from bench.perf.tasks import GATE_TASKS, TASK_OF
 from bench.report import markdown as md
 from bench.sweep.runner import terminate_as_interrupt
 
@@ -213,6 +215,8 @@ def _plan(answers: dict, specs: list[dict], chosen: list[str] | None) -> dict:
             raise InputError(f"unknown method(s) {', '.join(unknown)}; registered (in either revision): "
                              f"{', '.join(every)}")
         every = list(dict.fromkeys(chosen))
+    else:
+        every = [method for method in every if method not in TASK_OF]
     tasks = [{"label": spec["label"], **{side: answers[side]["tasks"][spec["label"]] for side in SIDES}}
              for spec in specs]
     skip = {task.label: task.skip for task in GATE_TASKS}

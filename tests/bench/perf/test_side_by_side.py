@@ -20,6 +20,7 @@ from pathlib import Path
 import pytest
 
 from bench.cli import main
+from bench.perf import side_by_side
 
 ROOT = Path(__file__).resolve().parents[3]
 #: what the copy needs to run ``python -m bench``
@@ -224,3 +225,11 @@ def test_a_revision_without_the_planners_cannot_be_timed_exit_2(repo, tmp_path):
     assert done.returncode == 2, done.stderr
     assert "revision 'empty' (" in done.stderr and "cannot be timed: ImportError: its methods package is" in done.stderr
     assert len(done.stderr.strip().splitlines()) == 1 and worktrees(repo) == 1
+
+
+def test_the_gate_leaves_out_the_pipelines_around_obstacles_unless_named():
+    answers = {side: {"methods": ["ruckig", "ompl-nlp", "ompl-toppra"], "tasks": {"paper/table4": None}}
+               for side in ("old", "new")}
+    specs = [{"label": "paper/table4"}]
+    assert [pair[1] for pair in side_by_side._plan(answers, specs, None)["pairs"]] == ["ruckig"]
+    assert [pair[1] for pair in side_by_side._plan(answers, specs, ["ompl-nlp"])["pairs"]] == ["ompl-nlp"]
