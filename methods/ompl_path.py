@@ -41,13 +41,14 @@ class OmplOptions:
 
     Attributes
     ----------
-    time_budget_s : RRT-Connect's time budget, s
+    time_budget_s : RRT-Connect's time budget, s (it stops at its first path: a budget that is never
+        reached changes nothing, and one that is reached makes the path depend on the clock)
     range_rad : RRT-Connect's extension step (joint-space distance, rad); 0 is OMPL's default
         (a fifth of the joint range's diagonal)
     margin_m : clearance every state and edge of the path keeps, m
     """
 
-    time_budget_s: float = 1.0
+    time_budget_s: float = 10.0
     range_rad: float = 0.0
     margin_m: float = 0.01
 
