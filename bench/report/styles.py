@@ -38,7 +38,7 @@ FAMILY_COLORS = {
     "bspline-cmaes": "#393b79",
     "bspline-de": "#e7ba52",
     "ompl-nlp": "#bd9e39",
-    "ompl-toppra": "#9edae5",
+    "ompl-toppra": "#ce6dbd",
 }
 
 #: colours for method names not (yet) in FAMILY_COLORS, picked by a hash of the name
