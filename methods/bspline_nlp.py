@@ -34,7 +34,7 @@ from __future__ import annotations
 
 import functools
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Literal
 
 import casadi
@@ -61,6 +61,10 @@ TILT = {"sqp": 0.3, "ipopt": 0.02}
 #: the largest segment count for which ``solver="auto"`` runs the SQP first (beyond it IPOPT is
 #: faster and the SQP's cold QPs fail; docs/methods.md)
 SQP_MAX_SEGMENTS = 10
+
+#: the phases IPOPT solves the free-time problem in from cold: a random start, and the retry from
+#: phase 1's optimum itself where phase 2 failed from its tilted start
+_COLD_PHASES = ("random_start", "retry")
 
 #: the initial guess sits this factor slower than the sampled limits allow (a strictly interior start)
 _GUESS_SLACK = 1.05
@@ -180,8 +184,9 @@ class _Solvers:
 
     def get(self, solver: str, phase: str) -> tuple[IpoptSolver | SqpSolver, bool]:
         """The ``solver`` ("sqp" or "ipopt") of ``phase`` ("common_time", "free_time" or
-        "random_start": the free-time problem, IPOPT started cold), and whether this call built it."""
-        key = (solver, phase)
+        "random_start" or "retry": the free-time problem, IPOPT started cold), and whether this call
+        built it."""
+        key = (solver, "cold" if phase in _COLD_PHASES else phase)
         if key in self._built:
             return self._built[key], False
         start = time.perf_counter()
@@ -230,7 +235,10 @@ class BsplineNlpPlanner:
     ``common_time_duration_s`` (init "uniform"), ``ga_status``, ``ga_duration_s`` and
     ``ga_planning_time_s`` (init "ga"), ``exact_check`` (the solution's exact maxima / limits and
     the factor its time law was slowed by where a limit was exceeded between the samples), and
-    ``duration_s``; the per-phase figures are those of the ``init`` start. With ``starts > 1``
+    ``duration_s``; ``free_time_retry`` (solver "auto", init "uniform", where phase 2 failed from its tilted start: the
+    status of IPOPT run once more from phase 1's optimum itself, cold) and ``free_time_fallback`` =
+    "common_time" where that failed too and phase 1's optimum, a member of the family with every limit held at
+    the samples, is returned instead of a failure; the per-phase figures are those of the ``init`` start. With ``starts > 1``
     also ``starts`` (per start: ``duration_s`` or None, ``status``, ``iterations``) and
     ``best_start`` (the index of the returned one; 0 is the ``init`` start). A plan fails when
     every start failed, with the ``init`` start's message, except with ``init="ompl"``: a local
@@ -299,7 +307,13 @@ class BsplineNlpPlanner:
             if decoupled is not None:
                 best = self._from_decoupled(problem, shape, decoupled, solution, message, stats)
             else:
+                if message and run.common is not None and o.solver == "auto":  # from phase 1's optimum, cold
+                    solution, message = run.phase("retry", lambda solver: (run.common.x, None, None))
+                    stats["free_time_retry"] = message or solution.status
                 best = None if message else _Candidate.of(problem, shape, solution)
+                if best is None and run.common is not None and o.solver == "auto":  # a member too
+                    best, message = _Candidate.of(problem, shape, run.common), ""
+                    stats["free_time_fallback"] = "common_time"
         if o.starts > 1:
             best = self._random_starts(problem, shape, solvers, seed, stats, best)
         if best is None:
@@ -392,6 +406,7 @@ class _Run:
         self.bounds = form.bounds(problem, options.margin)
         self.built_now = built_now
         self.stats: dict = {"iterations": 0, "solve_time_s": 0.0}
+        self.common: Solution | None = None  # phase 1's optimum as a full decision vector, once solved
 
     def finish(self) -> dict:
         self.stats.update(build_time_s=self.solvers.build_time_s, built_now=self.built_now)
@@ -400,9 +415,10 @@ class _Run:
     def order(self, phase: str) -> tuple[str, ...]:
         """The solvers ``phase`` tries, in order, until one succeeds (``auto``: IPOPT alone under
         torque limits, where the SQP failed or found worse optima; docs/methods.md#torque-limits).
-        A random start is IPOPT's alone: the SQP fails at once from such starts (docs/methods.md)."""
+        A random start (and the retry of a failed phase 2) is IPOPT's alone: the SQP fails at once
+        from such starts (docs/methods.md)."""
         o = self.options
-        if phase == "random_start":
+        if phase in _COLD_PHASES:
             return ("ipopt",)
         shape = self.solvers.formulation.shape
         if o.solver == "auto":
@@ -454,6 +470,7 @@ class _Run:
         if message:
             return message
         self.stats["common_time_duration_s"] = _duration(np.full(shape.increments, common.x[0]))
+        self.common = replace(common, x=np.concatenate([np.full(shape.increments, common.x[0]), common.x[1:]]))
         lam_x = np.concatenate([np.zeros(shape.increments), common.lam_x[1:]])
 
         def start(solver: str):

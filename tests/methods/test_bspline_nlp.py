@@ -133,6 +133,43 @@ def test_polishing_the_ga_never_loses_to_the_ga(paper_problem, seed):
     assert again.trajectory.duration == plan.trajectory.duration
 
 
+@pytest.fixture(scope="module")
+def panda_08():
+    """A robots-suite task whose phase 2 fails from the tilted start with the default tilts (SQP:
+    Unknown_Failure; IPOPT: Infeasible_Problem_Detected; IPOPT from the untilted optimum solves)."""
+    import robots
+    from bench.sweep.suite import load_suite
+    task = next(task for task in load_suite("robots").tasks if task.name == "panda-08")
+    return task.problem(robots.load(task.robot))
+
+
+def test_a_failed_phase_two_is_retried_from_the_phase_one_optimum(panda_08):
+    alone = BsplineNlpPlanner(solver="ipopt").plan(panda_08)  # a solver chosen by name: no retry
+    assert alone.status is PlanStatus.FAILED and "free_time_retry" not in alone.stats
+    plan = BsplineNlpPlanner().plan(panda_08)
+    assert plan.stats["free_time_status"] == "Infeasible_Problem_Detected"
+    assert plan.stats["free_time_retry"] == "Solve_Succeeded" and "free_time_fallback" not in plan.stats
+    verdict = judge(panda_08, plan.trajectory)
+    assert verdict.feasible, verdict.reasons
+    assert verdict.duration_s < 0.99 * plan.stats["common_time_duration_s"]  # the retry found the free-time optimum
+
+
+def test_where_the_retry_fails_too_the_phase_one_optimum_is_returned(panda_08, monkeypatch):
+    solve = bspline_nlp._Run.phase
+
+    def retry_fails(run, phase, start):  # the real solve, its success taken back for the retry
+        solution, message = solve(run, phase, start)
+        return (solution, "the retry failed (in this test)") if phase == "retry" else (solution, message)
+
+    monkeypatch.setattr(bspline_nlp._Run, "phase", retry_fails)
+    plan = BsplineNlpPlanner().plan(panda_08)
+    assert plan.status is PlanStatus.OK
+    assert plan.stats["free_time_fallback"] == "common_time" and plan.stats["free_time_retry"].startswith("the retry failed")
+    verdict = judge(panda_08, plan.trajectory)
+    assert verdict.feasible, verdict.reasons
+    assert verdict.duration_s == pytest.approx(plan.stats["common_time_duration_s"], rel=1e-6)
+
+
 @pytest.mark.parametrize("solver", ["auto", "ipopt"])
 def test_a_solver_failure_is_a_failed_plan(paper_problem, solver):
     plan = BsplineNlpPlanner(max_iter=1, solver=solver).plan(paper_problem)
