@@ -13,7 +13,8 @@ import pytest
 
 from bench.report import markdown as md
 from bench.errors import InputError
-from bench.report.document import METHOD_DESCRIPTIONS, PAPER_TIMES, render
+from bench.report.descriptions import METHOD_DESCRIPTIONS, PAPER_TIMES
+from bench.report.document import render
 from methods import Problem
 from methods.bspline_ga import BSplineGAPlanner
 from methods.ruckig_planner import RuckigPlanner
