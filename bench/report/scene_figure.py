@@ -11,7 +11,7 @@ from pathlib import Path
 
 import numpy as np
 
-from bench.report.figures import LINE_WIDTH, legend_handles, plt, save
+from bench.report.figures import legend_handles, plt, save
 from bench.report.styles import Style
 from robots.geometry import Box, Sphere
 
