@@ -209,6 +209,7 @@ def build_parser() -> argparse.ArgumentParser:
     export.add_argument("--controller", action="store_true",
                         help="with --csv: joint angles in the vendor controller's convention (Robot.to_controller)")
     export.add_argument("--out", metavar="FILE", type=Path, help="with --csv: destination (default beside the npz)")
+    export.add_argument("--overwrite", action="store_true", help="with --csv: replace the --out FILE if it exists")
     export.add_argument("--allow-infeasible", action="store_true",
                         help="with --csv: export a run the judge rejected too (for inspection; never stream it to an "
                              "arm)")
@@ -381,7 +382,8 @@ def _export(args, command: str) -> int:
 
         csv_options = [name for name, given in (("RUN_ID", args.run_id is not None), ("--rate", args.rate is not None),
                                                 ("--controller", args.controller), ("--out", args.out is not None),
-                                                ("--allow-infeasible", args.allow_infeasible))
+                                                ("--allow-infeasible", args.allow_infeasible),
+                                                ("--overwrite", args.overwrite))
                        if given]
         if csv_options:
             raise InputError(f"--planner-arena exports the whole folder; {', '.join(csv_options)} belong(s) to --csv")
@@ -392,7 +394,7 @@ def _export(args, command: str) -> int:
     if args.run_id is None:
         raise InputError("--csv needs the RUN_ID of the run to export (see DIR/results.jsonl)")
     print(write_csv(args.out_dir, args.run_id, 200.0 if args.rate is None else args.rate, args.controller, args.out,
-                    args.allow_infeasible))
+                    args.allow_infeasible, args.overwrite))
     return OK
 
 

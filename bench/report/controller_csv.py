@@ -32,7 +32,7 @@ MAX_ROWS = int(MAX_DURATION_S * MAX_RATE_HZ) + 2
 
 
 def write_csv(out_dir: Path, run_id: str, rate_hz: float, controller: bool = False,
-              dest: Path | None = None, allow_infeasible: bool = False) -> Path:
+              dest: Path | None = None, allow_infeasible: bool = False, overwrite: bool = False) -> Path:
     """Write the trajectory of run ``run_id`` as CSV.
 
     Columns: ``t_s``, ``q1_rad`` .. ``q<dof>_rad``, ``qd1_rad_per_s`` .. ``qd<dof>_rad_per_s``.
@@ -46,6 +46,8 @@ def write_csv(out_dir: Path, run_id: str, rate_hz: float, controller: bool = Fal
         of the run's robot) instead of the model's convention
     dest : the CSV to write; default beside the npz: ``<run_id>[_controller]_<rate>hz.csv``
     allow_infeasible : export a run the judge rejected (for inspection, never for an arm)
+    overwrite : replace ``dest`` where it exists (a file given by name is never replaced unasked;
+        the default destination, trajbench's own file beside the npz, is rewritten)
 
     Returns
     -------
@@ -86,6 +88,8 @@ def write_csv(out_dir: Path, run_id: str, rate_hz: float, controller: bool = Fal
     if dest is None:
         suffix = "_controller" if controller else ""
         dest = npz.with_name(f"{run_id}{suffix}_{rate_hz:g}hz.csv")
+    elif Path(dest).exists() and not overwrite:
+        raise InputError(f"{dest} exists; pass --overwrite to replace it (nothing written)")
     dest = Path(dest)
     dof = q.shape[1]
     header = ",".join(["t_s", *(f"q{j}_rad" for j in range(1, dof + 1)),

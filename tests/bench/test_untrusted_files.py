@@ -66,6 +66,15 @@ def test_a_run_the_judge_rejected_is_exported_only_when_asked(results, tmp_path,
     assert code == 0 and out.strip() == str(dest) and dest.is_file()
 
 
+def test_a_file_given_by_name_is_replaced_only_when_asked(results, tmp_path, capsys):
+    dest = tmp_path / "notes.csv"
+    dest.write_text("a user's file\n")
+    _refused(capsys, f"{dest} exists; pass --overwrite to replace it (nothing written)", results, RUCKIG, "--out", dest)
+    assert dest.read_text() == "a user's file\n"
+    code, out, _ = _export(capsys, results, RUCKIG, "--out", dest, "--overwrite")
+    assert code == 0 and out.strip() == str(dest) and dest.read_text().startswith("t_s,q1_rad")
+
+
 @pytest.mark.parametrize("path", ["/etc/hostname", "../outside.npz", "trajectories/../../outside.npz"])
 def test_a_trajectory_path_leading_outside_the_folder_is_refused(results, tmp_path, capsys, path):
     out = _copy(results, tmp_path)
