@@ -310,10 +310,10 @@ class BsplineNlpPlanner:
                 if message and run.common is not None and o.solver == "auto":  # from phase 1's optimum, cold
                     solution, message = run.phase("retry", lambda solver: (run.common.x, None, None))
                     stats["free_time_retry"] = message or solution.status
+                    if message:  # phase 1's optimum is a member of the family too
+                        solution, message = run.common, ""
+                        stats["free_time_fallback"] = "common_time"
                 best = None if message else _Candidate.of(problem, shape, solution)
-                if best is None and run.common is not None and o.solver == "auto":  # a member too
-                    best, message = _Candidate.of(problem, shape, run.common), ""
-                    stats["free_time_fallback"] = "common_time"
         if o.starts > 1:
             best = self._random_starts(problem, shape, solvers, seed, stats, best)
         if best is None:
@@ -474,7 +474,8 @@ class _Run:
         lam_x = np.concatenate([np.zeros(shape.increments), common.lam_x[1:]])
 
         def start(solver: str):
-            x0 = np.concatenate([common.x[0] * _tilt(shape.increments, TILT[solver]), common.x[1:]])
+            x0 = self.common.x.copy()
+            x0[:shape.increments] *= _tilt(shape.increments, TILT[solver])
             x0[:shape.increments] *= _START_SLACK * self._time_scale(x0)
             return x0, common.lam_g, lam_x
 

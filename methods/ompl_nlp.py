@@ -16,7 +16,7 @@ from dataclasses import dataclass, field
 from typing import Literal
 
 from methods import bspline
-from methods.bspline_nlp import BsplineNlpOptions, ompl_time_law
+from methods.bspline_nlp import BsplineNlpPlanner, ompl_time_law
 from methods.ompl_path import OmplOptions
 from methods.options import build_options
 from methods.plan import Plan, PlanStatus, stationary_plan
@@ -58,12 +58,8 @@ class OmplNlpPlanner:
         o = self.options
         self.ompl = OmplOptions.from_option(o.ompl)
         # the time law's options, checked as bspline-nlp checks them
-        self._nlp = BsplineNlpOptions(segments=o.segments, samples=o.samples, margin=o.margin, solver=o.solver,
-                                      tolerance=o.tolerance, max_iter=o.max_iter)
-        from methods.bspline_nlp import BsplineNlpPlanner
-
-        BsplineNlpPlanner(**{key: getattr(self._nlp, key) for key in ("segments", "samples", "margin", "solver",
-                                                                       "tolerance", "max_iter")})
+        self._nlp = BsplineNlpPlanner(segments=o.segments, samples=o.samples, margin=o.margin, solver=o.solver,
+                                      tolerance=o.tolerance, max_iter=o.max_iter).options
 
     def plan(self, problem: Problem, seed: int = 0) -> Plan:
         started = time.perf_counter()

@@ -88,9 +88,10 @@ def write_csv(out_dir: Path, run_id: str, rate_hz: float, controller: bool = Fal
     if dest is None:
         suffix = "_controller" if controller else ""
         dest = npz.with_name(f"{run_id}{suffix}_{rate_hz:g}hz.csv")
-    elif Path(dest).exists() and not overwrite:
-        raise InputError(f"{dest} exists; pass --overwrite to replace it (nothing written)")
-    dest = Path(dest)
+    else:
+        dest = Path(dest)
+        if dest.exists() and not overwrite:
+            raise InputError(f"{dest} exists; pass --overwrite to replace it (nothing written)")
     dof = q.shape[1]
     header = ",".join(["t_s", *(f"q{j}_rad" for j in range(1, dof + 1)),
                        *(f"qd{j}_rad_per_s" for j in range(1, dof + 1))])
