@@ -83,7 +83,13 @@ _WARM_START = {"ipopt.warm_start_init_point": "yes", "ipopt.mu_init": 1e-5,
                "ipopt.warm_start_bound_push": 1e-9, "ipopt.warm_start_slack_bound_push": 1e-9,
                "ipopt.warm_start_mult_bound_push": 1e-9}
 
-
+#: IPOPT settings beyond :data:`SQP_MAX_SEGMENTS` segments, where ``auto`` runs IPOPT first: MUMPS
+#: without its permuting scaling (a quarter less time per iteration, the same iterations and
+#: optima on the paper's task) and, in phase 1, the adaptive barrier update (15 segments: 11
+#: iterations instead of 17, 30: 15 instead of 26). At 7 segments, where IPOPT is the SQP's
+#: fallback, the permuting scaling ended in a worse optimum of a hard task (docs/methods.md)
+_IPOPT_FIRST = {"ipopt.mumps_permuting_scaling": 0}
+_IPOPT_FIRST_COMMON_TIME = {**_IPOPT_FIRST, "ipopt.mu_strategy": "adaptive"}
 
 #: IPOPT settings around obstacles: a quasi-Newton Hessian (the exact one of the collision rows
 #: took minutes to build and evaluate; docs/methods.md#bspline-nlp-around-obstacles)
@@ -196,7 +202,9 @@ class _Solvers:
             built = SqpSolver(x, form.p, f, g, self._tolerance, self._max_iter)
         else:
             warm = phase == "free_time" and not form.shape.fixed_path  # a fixed path's time law starts cold
-            settings = {**(_WARM_START if warm else {}), **(_LIMITED_MEMORY if form.shape.extra else {})}
+            first = {} if form.shape.segments <= SQP_MAX_SEGMENTS else (
+                _IPOPT_FIRST_COMMON_TIME if phase == "common_time" else _IPOPT_FIRST)
+            settings = {**(_WARM_START if warm else {}), **first, **(_LIMITED_MEMORY if form.shape.extra else {})}
             built = IpoptSolver(x, form.p, f, g, self._tolerance, self._max_iter, settings)
         self._built[key] = built
         self.build_time_s += time.perf_counter() - start
