@@ -62,6 +62,10 @@ TILT = {"sqp": 0.3, "ipopt": 0.02}
 #: faster and the SQP's cold QPs fail; docs/methods.md)
 SQP_MAX_SEGMENTS = 10
 
+#: the solvers whose phase 1 keeps only the rows it needs (``Formulation.common_time_rows``: the
+#: same feasible set in 40 % of the rows); the SQP keeps every row (docs/methods.md)
+REDUCED_PHASE_ONE = ("ipopt",)
+
 #: the phases IPOPT solves the free-time problem in from cold: a random start, and the retry from
 #: phase 1's optimum itself where phase 2 failed from its tilted start
 _COLD_PHASES = ("random_start", "retry")
@@ -197,7 +201,8 @@ class _Solvers:
             return self._built[key], False
         start = time.perf_counter()
         form = self.formulation
-        x, f, g = form.common_time() if phase == "common_time" else (form.x, form.f, form.g)
+        x, f, g = (form.common_time(solver in REDUCED_PHASE_ONE) if phase == "common_time"
+                   else (form.x, form.f, form.g))
         if solver == "sqp":
             built = SqpSolver(x, form.p, f, g, self._tolerance, self._max_iter)
         else:
@@ -447,7 +452,8 @@ class _Run:
             solver, built = self.solvers.get(name, phase)
             self.built_now |= built
             x0, *multipliers = start(name)
-            solution = solver.solve(x0, bounds, self.parameters, *multipliers)
+            solution = solver.solve(x0, self._phase_one_rows(bounds, name) if phase == "common_time" else bounds,
+                                    self.parameters, *multipliers)
             self.stats["iterations"] += solution.iterations
             self.stats["solve_time_s"] += solution.time_s
             if not solution.success and name != order[-1]:
@@ -458,6 +464,13 @@ class _Run:
                 return solution, ""
         who = "IPOPT" if solution.solver == "ipopt" else "the SQP"
         return solution, f"{who} failed in the {phase.replace('_', ' ')} phase: {solution.status}"
+
+    def _phase_one_rows(self, bounds: dict, solver: str) -> dict:
+        """``bounds`` with lbg and ubg of the rows phase 1 of ``solver`` keeps."""
+        if solver not in REDUCED_PHASE_ONE:
+            return bounds
+        rows = self.solvers.formulation.common_time_rows()
+        return {**bounds, "lbg": bounds["lbg"][rows], "ubg": bounds["ubg"][rows]}
 
     def common_time_start(self):
         """Phase 1 from the uniform guess, then phase 2's start for each solver, or why not.
@@ -480,12 +493,13 @@ class _Run:
         self.stats["common_time_duration_s"] = _duration(np.full(shape.increments, common.x[0]))
         self.common = replace(common, x=np.concatenate([np.full(shape.increments, common.x[0]), common.x[1:]]))
         lam_x = np.concatenate([np.zeros(shape.increments), common.lam_x[1:]])
+        lam_g = form.common_time_multipliers(common.lam_g) if common.solver in REDUCED_PHASE_ONE else common.lam_g
 
         def start(solver: str):
             x0 = self.common.x.copy()
             x0[:shape.increments] *= _tilt(shape.increments, TILT[solver])
             x0[:shape.increments] *= _START_SLACK * self._time_scale(x0)
-            return x0, common.lam_g, lam_x
+            return x0, lam_g, lam_x
 
         return start
 

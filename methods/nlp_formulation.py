@@ -186,6 +186,9 @@ class ConstraintBlock:
     values : problem -> (extra,) the values of ``parameters``
     static_rows : SX (m,) or None: for rows that are a part fixed under time scaling plus a part
         that scales as 1/c^2 (torque: gravity plus the inertial torque), the fixed part
+    common_time_rows : (m,) int or None: per row, where every increment is equal (phase 1), the
+        row of this block that imposes the same constraint: itself, an identical row, or -1 where
+        the rows kept imply it (None: every row is its own)
     """
 
     name: str
@@ -195,6 +198,7 @@ class ConstraintBlock:
     parameters: casadi.SX = field(default_factory=lambda: casadi.SX(0, 1))
     values: Callable[[Problem], np.ndarray] = lambda problem: np.zeros(0)
     static_rows: casadi.SX | None = None
+    common_time_rows: np.ndarray | None = None
 
 
 def sample_points(shape: NlpShape) -> list[list[tuple[float, tuple[int, ...]]]]:
@@ -218,6 +222,10 @@ def kinematic_limits(variables: SplineVariables) -> ConstraintBlock:
     within each). With shared ratios joint j's velocity is ``V_rho (q_goal_j - q_start_j)``,
     so one row per sample, scaled by ``max_j |q_goal_j - q_start_j| / limit_j``, is the same
     constraint as one row per joint; with ``per_joint`` (or ``joint_space``) there is one row per joint.
+
+    Where every increment is equal t(u) is linear, so the jerk is constant on a segment (its rows
+    there are identical: the one at u = 0 stands for all) and the acceleration linear (the knot
+    rows imply the interior ones; at both ends of the motion it is zero): ``common_time_rows``.
     """
     shape = variables.shape
     q_start, q_goal, *limits = variables.data_rows()
@@ -226,20 +234,29 @@ def kinematic_limits(variables: SplineVariables) -> ConstraintBlock:
         scales = [displacement / limit for limit in limits]  # (1, dof) each
     else:
         scales = [casadi.mmax(casadi.fabs(displacement) / limit) for limit in limits]
-    rows = ([], [], [])
+    rows, common = ([], [], []), ([], [], [])  # per order: the rows, and the row index standing for each
     for segment, sampled in enumerate(sample_points(shape)):
         expressions = variables.segment(segment)
-        for u, orders in sampled:
+        for index, (u, orders) in enumerate(sampled):
             derivatives = expressions.derivatives(u)
             for order in orders:
+                own = len(rows[order])
+                common[order].append({0: own, 1: own if index == 0 else -1}.get(order, own - index))
                 rows[order].append(derivatives[order] * scales[order])
     columns = [casadi.vec(casadi.vertcat(*r)) for r in rows]
     time_orders = np.concatenate([np.full(c.shape[0], order + 1) for order, c in enumerate(columns)])
+    common_time_rows, offset = [], 0
+    for order, stands in enumerate(common):  # rows are column-major: ratio column, then sample
+        stands, count = np.array(stands, dtype=int), len(stands)
+        for column in range(shape.ratio_columns):
+            common_time_rows.append(np.where(stands < 0, -1, stands + offset + column * count))
+        offset += count * shape.ratio_columns
 
     def bounds(problem: Problem, margin: float):
         return np.full(len(time_orders), margin - 1.0), np.full(len(time_orders), 1.0 - margin)
 
-    return ConstraintBlock("kinematic limits", casadi.vertcat(*columns), bounds, time_orders)
+    return ConstraintBlock("kinematic limits", casadi.vertcat(*columns), bounds, time_orders,
+                           common_time_rows=np.concatenate(common_time_rows))
 
 
 def joint_range(variables: SplineVariables) -> ConstraintBlock:
@@ -292,13 +309,43 @@ class Formulation:
     def shape(self) -> NlpShape:
         return self.variables.shape
 
-    def common_time(self) -> tuple[casadi.SX, casadi.SX, casadi.SX]:
-        """Phase 1's (x, f, g): every increment equal to one variable ``step``."""
+    def common_time(self, reduced: bool = False) -> tuple[casadi.SX, casadi.SX, casadi.SX]:
+        """Phase 1's (x, f, g): every increment equal to one variable ``step``; with ``reduced``
+        only the rows :meth:`common_time_rows` keeps (the same feasible set)."""
         step = casadi.SX.sym("step")
-        f, g = casadi.substitute([self.f, self.g], [self.variables.increments],
-                                 [casadi.repmat(step, self.shape.increments, 1)])
+        g = self.g[self.common_time_rows().tolist()] if reduced else self.g
+        f, g = casadi.substitute([self.f, g], [self.variables.increments], [casadi.repmat(step, self.shape.increments, 1)])
         path = casadi.SX(0, 1) if self.shape.fixed_path else casadi.vec(self.variables.ratios)
         return casadi.vertcat(step, path), f, g
+
+    def _common_time_map(self) -> np.ndarray:
+        """(m,) int: per row of g, the row of g that imposes it in phase 1, or -1 (implied)."""
+        stands, start = [], 0
+        for block in self.blocks:
+            count = block.rows.shape[0]
+            own = np.arange(count) if block.common_time_rows is None else block.common_time_rows
+            stands.append(np.where(own < 0, -1, own + start))
+            start += count
+        return np.concatenate(stands) if stands else np.zeros(0, dtype=int)
+
+    def common_time_rows(self) -> np.ndarray:
+        """The rows of g (indices, ascending) that phase 1 needs: where every increment is equal the
+        others repeat or are implied by them (:attr:`ConstraintBlock.common_time_rows`)."""
+        stands = self._common_time_map()
+        return np.flatnonzero(stands == np.arange(len(stands)))
+
+    def common_time_multipliers(self, lam: np.ndarray) -> np.ndarray:
+        """Multipliers of every row of g from those of phase 1's reduced rows ``lam`` (kept,): each
+        shared equally among the identical rows it stands for, 0 on implied rows."""
+        stands = self._common_time_map()
+        kept = self.common_time_rows()
+        position = np.full(len(stands), -1)
+        position[kept] = np.arange(len(kept))
+        owner = np.where(stands < 0, -1, position[np.maximum(stands, 0)])
+        shares = np.bincount(owner[owner >= 0], minlength=len(kept))
+        full = np.zeros(len(stands))
+        full[owner >= 0] = (np.asarray(lam, dtype=float) / np.maximum(shares, 1))[owner[owner >= 0]]
+        return full
 
     def parameters(self, problem: Problem, path: np.ndarray | None = None) -> np.ndarray:
         """The value of ``p`` for ``problem``; ``path`` (free, ratio_columns) the ratios of a fixed path."""

@@ -135,17 +135,28 @@ def test_polishing_the_ga_never_loses_to_the_ga(paper_problem, seed):
 
 @pytest.fixture(scope="module")
 def panda_08():
-    """A robots-suite task whose phase 2 fails from the tilted start with the default tilts (SQP:
-    Unknown_Failure; IPOPT: Infeasible_Problem_Detected; IPOPT from the untilted optimum solves)."""
+    """A robots-suite task whose phase 2 fails from the tilted start with the default tilts under
+    ``auto`` (SQP: Unknown_Failure; IPOPT from the SQP's phase 1: Infeasible_Problem_Detected;
+    IPOPT from the untilted optimum solves)."""
     import robots
     from bench.sweep.suite import load_suite
     task = next(task for task in load_suite("robots").tasks if task.name == "panda-08")
     return task.problem(robots.load(task.robot))
 
 
-def test_a_failed_phase_two_is_retried_from_the_phase_one_optimum(panda_08):
-    alone = BsplineNlpPlanner(solver="ipopt").plan(panda_08)  # a solver chosen by name: no retry
+def test_a_solver_chosen_by_name_is_not_retried(panda_08, monkeypatch):
+    solve = bspline_nlp._Run.phase
+
+    def phase_two_fails(run, phase, start):  # the real solve, its success taken back in phase 2
+        solution, message = solve(run, phase, start)
+        return (solution, "phase 2 failed (in this test)") if phase == "free_time" else (solution, message)
+
+    monkeypatch.setattr(bspline_nlp._Run, "phase", phase_two_fails)
+    alone = BsplineNlpPlanner(solver="ipopt").plan(panda_08)
     assert alone.status is PlanStatus.FAILED and "free_time_retry" not in alone.stats
+
+
+def test_a_failed_phase_two_is_retried_from_the_phase_one_optimum(panda_08):
     plan = BsplineNlpPlanner().plan(panda_08)
     assert plan.stats["free_time_status"] == "Infeasible_Problem_Detected"
     assert plan.stats["free_time_retry"] == "Solve_Succeeded" and "free_time_fallback" not in plan.stats

@@ -71,3 +71,29 @@ def test_the_time_scale_puts_the_sampled_maxima_on_the_limits(paper_problem):
     x[:shape.increments] *= scale
     kinematic = np.abs(np.asarray(g_of(x, p)).ravel()[:form.blocks[0].rows.shape[0]])
     assert kinematic.max() == pytest.approx(1 - 1e-3, rel=1e-12)
+
+
+@pytest.mark.parametrize("per_joint", [False, True])
+def test_phase_one_keeps_the_rows_that_impose_every_other(paper_problem, per_joint):
+    shape = NlpShape(paper_problem.dof, 5, 6, per_joint)
+    form = Formulation.build(shape)
+    x = _point(shape)
+    x[:shape.increments] = 0.4  # every increment equal: t(u) linear
+    g = np.asarray(casadi.Function("g", [form.x, form.p], [form.g])(x, form.parameters(paper_problem))).ravel()
+    kept = form.common_time_rows()
+    stands = form._common_time_map()
+    velocity = shape.segments * (shape.samples - 2) + shape.segments - 1  # interior samples, knots once
+    knots, columns = shape.segments - 1, shape.ratio_columns  # acceleration: the knots; jerk: 1 a segment
+    assert len(kept) == (velocity + knots + shape.segments) * columns + shape.free * paper_problem.dof
+    assert np.all(stands[kept] == kept)
+    twins = stands >= 0
+    np.testing.assert_allclose(g[twins], g[stands[twins]], rtol=0, atol=1e-12)  # identical rows
+    assert np.all(np.abs(g[~twins]) <= np.max(np.abs(g[kept])) + 1e-12)  # implied rows
+    # the reduced phase 1 has the same rows as the full one at kept indices
+    step_x, _, reduced = form.common_time(reduced=True)
+    values = casadi.Function("g1", [step_x, form.p], [reduced])(np.concatenate([[0.4], x[shape.increments:]]),
+                                                                form.parameters(paper_problem))
+    np.testing.assert_allclose(np.asarray(values).ravel(), g[kept], rtol=0, atol=1e-12)
+    lam = np.linspace(1.0, 2.0, len(kept))
+    full = form.common_time_multipliers(lam)
+    assert full.shape == g.shape and full.sum() == pytest.approx(lam.sum()) and np.all(full[~twins] == 0)
