@@ -112,18 +112,23 @@ def decode(genomes: np.ndarray, low: np.ndarray, high: np.ndarray, bits: int, co
     """
     low = np.asarray(low, dtype=float)
     high = np.asarray(high, dtype=float)
-    weights = 2 ** np.arange(bits - 1, -1, -1)
-    integers = genomes.reshape(len(genomes), len(low), bits) @ weights
+    integers = genomes.reshape(len(genomes), len(low), bits) @ _bit_weights(bits)  # exact in float64
     if coding == "gray":
-        integers = _gray_to_binary(bits)[integers]
+        integers = _gray_to_binary(bits)[integers.astype(np.intp)]
     return low + (high - low) * integers / (2.0**bits - 1)
 
 
 @functools.lru_cache(maxsize=None)
+def _bit_weights(bits: int) -> np.ndarray:
+    """(bits,) 2^(bits - 1) .. 1 as floats (a float product is a BLAS call, an integer one is not)."""
+    return 2.0 ** np.arange(bits - 1, -1, -1)
+
+
+@functools.lru_cache(maxsize=None)
 def _gray_to_binary(bits: int) -> np.ndarray:
-    """(2^bits,) table: the integer whose reflected Gray code is the index."""
+    """(2^bits,) table: the integer (as a float) whose reflected Gray code is the index."""
     codes = np.arange(2**bits)
-    return np.argsort(codes ^ (codes >> 1))
+    return np.argsort(codes ^ (codes >> 1)).astype(float)
 
 
 def breed(parents: np.ndarray, crossover: float, mutation: float, rng: np.random.Generator) -> np.ndarray:
@@ -147,13 +152,20 @@ def breed(parents: np.ndarray, crossover: float, mutation: float, rng: np.random
     first, second = parents[order[0::2]], parents[order[1::2]]
     crossed = rng.random(len(first)) < crossover
     cut = rng.integers(1, max(length, 2), size=len(first))
-    take_second = crossed[:, None] & (np.arange(length)[None, :] >= cut[:, None])
-    children = np.concatenate([np.where(take_second, second, first), np.where(take_second, first, second)])[:count]
+    # the bits from the cut on are swapped: XOR both parents with their difference there
+    swapped = (first ^ second) & _tail_masks(length)[np.where(crossed, cut, length)]
+    children = np.concatenate([first ^ swapped, second ^ swapped])[:count]
     # independent flips with probability ``mutation``: a binomial number of them at distinct
     # uniformly drawn positions (the same distribution, without a random number per bit)
     flips = rng.choice(children.size, size=rng.binomial(children.size, mutation), replace=False)
     children.reshape(-1)[flips] ^= 1
     return children
+
+
+@functools.lru_cache(maxsize=None)
+def _tail_masks(length: int) -> np.ndarray:
+    """(length + 1, length) uint8: row k is 1 from bit k on (row ``length``: all 0)."""
+    return np.triu(np.ones((length + 1, length), dtype=np.uint8))
 
 
 def run(objective: Callable[[np.ndarray], tuple[np.ndarray, np.ndarray]], low, high,
