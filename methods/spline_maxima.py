@@ -8,17 +8,16 @@ or joint coordinate). Then, with ' = d/du,
     M = P' t' - 3 P t''  (cubic),   K = M' t' - 5 M t''  (quartic),
 
 and V' = P/t'^2, A' = M/t'^4, J' = K/t'^6: the interior extrema of V, A, J are the roots in
-(0, 1) of P, M, K. :func:`population_maxima` evaluates |V|, |A|, |J| on a grid of ``samples``
-u per segment (both ends included), moves the largest sample of every segment by
-:data:`NEWTON_STEPS` Newton steps onto the nearby root of its critical polynomial and keeps the
-larger value. The result is never above the true maximum (every point is in [0, 1]) and equals
-it whenever the grid's largest sample lies in the hump of the true maximum; otherwise it is low
-by less than the grid's error on that hump. How exact it is, measured against the roots of P,
-M, K (``numpy.roots``): ``docs/methods.md#how-exact-the-fitness-is``.
+(0, 1) of P, M, K. :func:`population_maxima` takes |V| at both ends and at the roots of the
+quadratic P in closed form (exact), and |A|, |J| on a grid of ``samples`` u per segment (both
+ends included), moving the largest sample of every segment by :data:`NEWTON_STEPS` Newton steps
+onto the nearby root of M or K and keeping the larger value. The result is never above the true
+maximum (every point is in [0, 1]); for A and J it equals it whenever the grid's largest sample
+lies in the hump of the true maximum, otherwise it is low by less than the grid's error on that
+hump. How exact it is, measured against the roots of P, M, K (``numpy.roots``):
+``docs/methods.md#how-exact-the-fitness-is``.
 
-Everything is a few whole-population array operations (matrix products for the coefficients
-and the grid, elementwise Newton steps on V, A and J stacked); the cost does not depend on the
-data.
+Everything is a few whole-population array operations; the cost does not depend on the data.
 """
 
 from __future__ import annotations
@@ -29,32 +28,48 @@ import numpy as np
 
 from methods import bspline
 
-#: grid points per segment, both ends included (docs/methods.md: the error measurement)
+#: grid points per segment for |A| and |J|, both ends included (docs/methods.md: the error measurement)
 SAMPLES = 8
 #: Newton steps from the grid's largest sample to the critical point
 NEWTON_STEPS = 3
+#: (4, 1) the powers of a quartic's terms: its derivative's coefficients, highest first
+_SLOPE_WEIGHTS = np.arange(4.0, 0.0, -1.0)[:, None]
 
 
 @functools.lru_cache(maxsize=None)
-def _derivative_coefficients(n: int) -> np.ndarray:
-    """(n, 3 S) C with (P @ C)[..., 3 i + r] the coefficient of u^(2 - r) of dP/du on segment i."""
+def _derivative_rows(n: int) -> np.ndarray:
+    """(3 S, n) D: (D @ X)[r S + i] is the coefficient of u^(2 - r) of dX/du on segment i, for
+    control points X (n, ...) of an n-point cubic B-spline with S = n - 3 segments."""
     segments = n - 3
     rows = np.stack([3 * bspline.BASIS[0], 2 * bspline.BASIS[1], bspline.BASIS[2]])  # (3, 4): u^2, u, 1
-    matrix = np.zeros((n, segments, 3))
+    matrix = np.zeros((3, segments, n))
     for i in range(segments):
-        matrix[i:i + 4, i, :] = rows.T
-    return matrix.reshape(n, 3 * segments)
+        matrix[:, i, i:i + 4] = rows
+    return matrix.reshape(3 * segments, n)
 
 
-def _critical_polynomials(a, b, c, d, e, f):
-    """Coefficients (highest first) of P, M, K from rho' = a u^2 + b u + c, t' = d u^2 + e u + f
-    (each coefficient an array of the same shape): the expansions of the definitions above."""
-    p2, p1, p0 = a * e - b * d, 2 * (a * f - c * d), b * f - c * e
-    m3, m2 = -4 * p2 * d, -p2 * e - 5 * p1 * d
-    m1, m0 = 2 * p2 * f - 2 * p1 * e - 6 * p0 * d, p1 * f - 3 * p0 * e
-    k4, k3 = -7 * m3 * d, -2 * m3 * e - 8 * m2 * d
-    k2, k1, k0 = 3 * m3 * f - 3 * m2 * e - 9 * m1 * d, 2 * m2 * f - 4 * m1 * e - 10 * m0 * d, m1 * f - 5 * m0 * e
-    return (p2, p1, p0), (m3, m2, m1, m0), (k4, k3, k2, k1, k0)
+@functools.lru_cache(maxsize=None)
+def _chain_matrix(degree: int, m: int) -> np.ndarray:
+    """(degree + 2, 3 (degree + 1)) G: G @ (X (x) t') are the coefficients, highest first, of
+    X' t' - m X t'' for X of ``degree`` and the quadratic t', with X (x) t' the rows X[i] t'[j]
+    at 3 i + j (u^p times u^q gives (p - m q) u^(p + q - 1))."""
+    matrix = np.zeros((degree + 2, degree + 1, 3))
+    for i in range(degree + 1):
+        for j in range(3):
+            p, q = degree - i, 2 - j
+            if p + q:
+                matrix[degree + 2 - p - q, i, j] = p - m * q
+    return matrix.reshape(degree + 2, -1)
+
+
+def _critical_polynomials(rho1: np.ndarray, t1: np.ndarray):
+    """P, M, K from the coefficients (highest first) of rho' and t', each (3, N): (4, N), (5, N),
+    (5, N) coefficients, highest first, P and M with a leading zero (P's u^3 terms cancel)."""
+    def chain(X, degree, m):
+        return _chain_matrix(degree, m) @ (X[:, None] * t1[None]).reshape(-1, t1.shape[1])
+    P = chain(rho1, 2, 1)
+    M = chain(P, 3, 3)
+    return P, M, chain(M[1:], 3, 5)
 
 
 @functools.lru_cache(maxsize=None)
@@ -64,11 +79,13 @@ def _grid(samples: int) -> np.ndarray:
     return np.stack([u ** 3, u ** 2, u, np.ones_like(u)], axis=1)
 
 
-def _horner(coefficients: np.ndarray, u: np.ndarray) -> np.ndarray:
-    """sum_k coefficients[k] u^(K - k) for coefficients (K + 1, N), u (N,)."""
-    value = coefficients[0]
-    for row in coefficients[1:]:
-        value = value * u + row
+def _horner(coefficients, u: np.ndarray) -> np.ndarray:
+    """sum_k coefficients[k] u^(K - k) for K + 1 coefficient arrays broadcasting with u."""
+    value = coefficients[0] * u
+    value += coefficients[1]
+    for row in coefficients[2:]:
+        value *= u
+        value += row
     return value
 
 
@@ -80,52 +97,79 @@ def population_maxima(T, R, samples: int = SAMPLES):
     T : (pop, n) s, time control points; where t(u) is not strictly increasing
         (:func:`methods.bspline.is_time_monotone`) the result is ``inf``
     R : (pop, n, columns), control points of the coordinate (ratios, or rad)
-    samples : grid points per segment (>= 2), both ends included
+    samples : grid points per segment (2 .. 1000) for |A| and |J|, both ends included
 
     Returns
     -------
-    velocity, acceleration, jerk : each (pop, columns), per s, s^2, s^3 in R's unit
+    (3, pop, columns) velocity, acceleration, jerk, per s, s^2, s^3 in R's unit
     """
     T = np.asarray(T, dtype=float)
     R = np.asarray(R, dtype=float)
     pop, n, columns = R.shape
     segments = n - 3
-    C = _derivative_coefficients(n)
-    # one column per (segment, individual, column), segment-major: rho' = a u^2 + b u + c,
-    # t' = d u^2 + e u + f
+    D = _derivative_rows(n)
+    # rows: rho' = a u^2 + b u + c and t' = d u^2 + e u + f; one column per (segment, individual,
+    # column), segment-major
     count = segments * pop * columns
-    rho1 = (np.swapaxes(R, 1, 2) @ C).reshape(pop, columns, segments, 3).transpose(3, 2, 0, 1).reshape(3, count)
-    t1 = (T @ C).reshape(pop, segments, 3).transpose(2, 1, 0)[..., None]
-    t1 = np.broadcast_to(t1, (3, segments, pop, columns)).reshape(3, count)
-    # V, A, J side by side (3 N columns): numerators rho', P, M as cubics, critical P, M, K as quartics
-    numerators, critical = np.zeros((4, 3 * count)), np.zeros((5, 3 * count))
-    numerators[1:, :count] = rho1
-    P, M, K = _critical_polynomials(*rho1, *t1)
-    for rows, block in ((P, 1), (M, 2)):
-        numerators[4 - len(rows):, block * count:(block + 1) * count] = rows
-    for rows, block in ((P, 0), (M, 1), (K, 2)):
-        critical[5 - len(rows):, block * count:(block + 1) * count] = rows
-    grid = _grid(samples)
+    rho1 = (D @ np.swapaxes(R, 0, 1).reshape(n, pop * columns)).reshape(3, count)
+    t1 = D @ T.T
+    t1 = (np.repeat(t1, columns, axis=1) if columns > 1 else t1).reshape(3, count)
+    P, M, K = _critical_polynomials(rho1, t1)
     with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
-        inverse = _odd_powers(1.0 / (grid[:, 1:] @ t1))  # 1 / t'^(1, 3, 5) on the grid
-        sampled = np.abs(grid @ numerators)
-        sampled *= inverse
-        u = grid[sampled.argmax(axis=0), 2]
-        slope = critical[:-1] * np.arange(4.0, 0.0, -1.0)[:, None]
-        for _ in range(NEWTON_STEPS):
-            u = np.minimum(np.maximum(u - _horner(critical, u) / _horner(slope, u), 0.0), 1.0)
-        by_quantity = u.reshape(3, count)
-        denominator = (t1[0] * by_quantity + t1[1]) * by_quantity + t1[2]  # t' at u, then t'^(1, 3, 5)
-        square = denominator * denominator
-        denominator[1] *= square[1]
-        denominator[2] *= square[2] * square[2]
-        value = np.abs(_horner(numerators, u)) / denominator.reshape(-1)
-    exact = np.fmax(sampled.max(axis=0), value).reshape(3, segments, pop, columns).max(axis=1)  # NaN steps drop out
-    return tuple(np.where(bspline.is_time_monotone(T)[None, :, None], exact, np.inf))
+        velocity = _velocity_maxima(rho1, t1, P[1:])
+        refined = _refined_maxima(P, M, K, t1, samples)
+    maxima = np.concatenate([velocity, refined]).reshape(3, segments, pop, columns).max(axis=1)
+    return np.where(bspline.is_time_monotone(T)[None, :, None], maxima, np.inf)
 
 
-def _odd_powers(x: np.ndarray) -> np.ndarray:
-    """(samples, 3 N): x, x^3, x^5 side by side for x (samples, N), by multiplication."""
-    square = x * x
-    cube = square * x
-    return np.concatenate([x, cube, cube * square], axis=1)
+def _velocity_maxima(rho1: np.ndarray, t1: np.ndarray, P) -> np.ndarray:
+    """(1, N) max |rho'/t'| on [0, 1]: at u = 0, 1 and the roots of the quadratic P (the stable
+    closed form; a root outside [0, 1] is clipped onto it, a complex pair gives the vertex, a
+    0/0 is NaN and drops out). rho1, t1 : (3, N); P : (3, N)."""
+    p2, p1, p0 = P
+    q = -0.5 * (p1 + np.copysign(np.sqrt(np.maximum(p1 * p1 - 4 * p2 * p0, 0.0)), p1))
+    u = np.empty((4, len(q)))
+    u[0], u[1] = 0.0, 1.0
+    np.divide(q, p2, out=u[2])
+    np.divide(p0, q, out=u[3])
+    np.clip(u, 0.0, 1.0, out=u)
+    velocity = _horner(rho1, u)
+    velocity /= _horner(t1, u)
+    return np.fmax.reduce(np.abs(velocity, out=velocity), axis=0)[None]
+
+
+def _refined_maxima(P: np.ndarray, M: np.ndarray, K: np.ndarray, t1: np.ndarray, samples: int) -> np.ndarray:
+    """(2, N) max |P/t'^3| (acceleration) and |M/t'^5| (jerk) on [0, 1]: the grid's largest
+    sample of each, Newton-refined onto the nearby root of M or K. P (4, N), M (5, N), K (5, N)
+    as :func:`_critical_polynomials` returns them, t1 (3, N)."""
+    count = t1.shape[1]
+    # A and J side by side (2 N columns): numerators P, M as cubics, critical M, K as quartics
+    numerators, critical = np.stack([P, M[1:]]), np.concatenate([M, K], axis=1)  # (2, 4, N), (5, 2 N)
+    grid = _grid(samples)
+    inverse = 1.0 / (grid[:, 1:] @ t1)  # 1 / t' on the grid, then 1 / t'^3, 1 / t'^5
+    square = inverse * inverse
+    powers = np.empty((2, samples, count))
+    np.multiply(square, inverse, out=powers[0])
+    np.multiply(powers[0], square, out=powers[1])
+    sampled = grid @ numerators  # (2, samples, N)
+    np.abs(sampled, out=sampled)
+    sampled *= powers
+    largest = sampled.max(axis=1)
+    # u of each column's first largest sample, without argmax (slow along a short axis): the
+    # weights 2^-k of the samples equal to the largest sum to a number of binary exponent 1 - k
+    tied = np.equal(sampled, largest[:, None], out=powers, casting="unsafe")
+    u = (1 - np.frexp(2.0 ** -np.arange(samples) @ tied)[1].reshape(-1)) / (samples - 1)
+    slope = critical[:-1] * _SLOPE_WEIGHTS
+    for _ in range(NEWTON_STEPS):  # unclipped until the end: a maximum at u = 0 or 1 is a grid sample
+        step = _horner(critical, u)
+        step /= _horner(slope, u)
+        u -= step
+    u = np.clip(u, 0.0, 1.0, out=u).reshape(2, count)
+    denominator = _horner(t1, u)  # t' at u, then t'^(3, 5)
+    square = denominator * denominator
+    denominator *= square
+    denominator[1] *= square[1]
+    value = _horner(np.swapaxes(numerators, 0, 1), u)
+    np.abs(value, out=value)
+    value /= denominator
+    return np.fmax(largest, value)  # NaN steps drop out
