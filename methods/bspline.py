@@ -222,7 +222,7 @@ def is_time_monotone(T) -> np.ndarray:
     (...) bool
     """
     T = np.asarray(T, dtype=float)
-    if np.all(np.diff(T, axis=-1) > 0):  # sufficient: t'(u) is a positive combination of increments
+    if (T[..., 1:] > T[..., :-1]).all():  # sufficient: t'(u) is a positive combination of increments
         return np.ones(T.shape[:-1], dtype=bool)
     window = np.stack([T[..., k:T.shape[-1] - 3 + k] for k in range(4)], axis=-1)  # (..., S, 4)
     a, b, c = 3 * (window @ BASIS[0]), 2 * (window @ BASIS[1]), window @ BASIS[2]

@@ -12,9 +12,12 @@ points Q):
 - ``bspline-uniform`` / ``bspline-random`` (Table 4, exps. 2, 3): fixed uniform / seeded random
   interior ratios, only the time genes searched.
 
-Fitness: the paper's eqs. (15)-(16) with the exact maxima of |velocity|, |acceleration|, |jerk|
-on every segment (roots of their critical polynomials, :mod:`methods.spline_maxima`; equal to
-``numpy.roots``-based maxima to ~1e-14 relative on every individual measured, never above them);
+Fitness: the paper's eqs. (15)-(16) with the maxima of |velocity|, |acceleration|, |jerk| on
+every segment at the roots of their critical polynomials (:mod:`methods.spline_maxima`): never
+above the true maxima; the velocity exact in closed form, acceleration and jerk Newton-refined
+from an 8-point grid, equal to ``numpy.roots``-based maxima to 3e-14 relative on all of 1,600
+random splines of this genome's kind (docs/methods.md: and 10 of 8,000 acceleration maxima of
+wilder splines up to 1.5 % low, a second hump the grid missed);
 with ``time_scaling`` (default) every individual is scaled onto the limits, so the fitness
 ranks shapes by their shortest feasible duration. Under torque limits each individual is then
 slowed further by the closed-form factor that fits its torques at the same ``samples`` u per
@@ -149,7 +152,8 @@ class ThirdDifferenceShape:
             per_column = genes[:, None, :count] + genes[:, count:].reshape(len(genes), self.columns, count)
         else:
             per_column = genes.reshape(len(genes), self.columns, -1)  # (pop, columns, 4)
-        return np.swapaxes(offset + per_column @ matrix.T, 1, 2)
+        interior = per_column.reshape(-1, len(offset)) @ matrix.T + offset  # one matrix product for all columns
+        return np.swapaxes(interior.reshape(per_column.shape), 1, 2)
 
 
 class FixedShape:
@@ -188,9 +192,12 @@ class ClampedLayout:
         self.high = np.concatenate([shape.high, np.full(times, time_range[1])])
 
     def control_points(self, values: np.ndarray):
-        """Decoded genes (pop, genes) -> T (pop, 10) s and ratio control points R (pop, 10, columns)."""
-        ones = np.ones(self.columns)
-        R = bspline.clamped_control_points(0 * ones, ones, self.shape.ratios(values[:, :self.shape.genes]))
+        """Decoded genes (pop, genes) -> T (pop, 10) s and ratio control points R (pop, 10, columns):
+        R = (0, 0, 0, interior ratios, 1, 1, 1), :func:`methods.bspline.clamped_control_points`
+        from 0 to 1 written out."""
+        R = np.zeros((len(values), CONTROL_POINTS, self.columns))
+        R[:, 3:3 + INTERIOR] = self.shape.ratios(values[:, :self.shape.genes])
+        R[:, 3 + INTERIOR:] = 1.0
         return bspline.time_control_points(values[:, self.shape.genes:]), R
 
     def describe(self, values: np.ndarray) -> dict:
@@ -286,7 +293,7 @@ class BSplineSearchOptions:
     coding : "gray" or "binary" coding of the genes
     K, K_t, K_V, K_A, K_J : coefficients of eqs. (15)-(16)
     samples : grid points per segment (both ends included) from which the method's own limit
-        check finds the exact maxima (:mod:`methods.spline_maxima`)
+        check refines the acceleration and jerk maxima (:mod:`methods.spline_maxima`)
     margin : relative safety margin of that check (critical values = limits x (1 - margin))
     time_scaling : scale every individual's time law onto the limits (docs/methods.md)
     time_range : (low, high) decoding range of the time genes, in units of D*/7 (docs/methods.md)
@@ -535,6 +542,15 @@ class BSplineRandomPlanner(BSplineGAPlanner):
 
 
 @functools.lru_cache(maxsize=None)
+def _duration_weights(n: int) -> np.ndarray:
+    """(n,) w with T @ w = t at the last knot minus t at the first (:func:`methods.bspline.knot_times`)."""
+    weights = np.zeros(n)
+    weights[:3] -= [1 / 6, 4 / 6, 1 / 6]
+    weights[-3:] += [1 / 6, 4 / 6, 1 / 6]
+    return weights
+
+
+@functools.lru_cache(maxsize=None)
 def _position_matrix(n: int, samples: int) -> np.ndarray:
     """(segments * samples + 1, n): control points -> positions at u = 0, 1/samples, ... per
     segment and at the very end."""
@@ -595,15 +611,13 @@ class PenaltyFitness:
         self.torque = (PopulationTorque(problem, options.margin)
                        if problem.torque is not None and options.time_scaling else None)
         # ratio maxima -> largest joint maximum / critical value: per joint, or the worst joint
-        per_joint = [np.rad2deg(self.scale) / critical for critical in self.critical]
-        self._column_weights = (per_joint if layout.columns > 1
-                                else [np.max(w, keepdims=True) for w in per_joint])
+        per_joint = np.array([np.rad2deg(self.scale) / critical for critical in self.critical])  # (3, dof)
+        self._column_weights = (per_joint if layout.columns > 1 else per_joint.max(axis=1, keepdims=True))[:, None]
 
     @staticmethod
     def durations(T: np.ndarray) -> np.ndarray:
         """(pop,) s, the sum of the segment times."""
-        knots = bspline.knot_times(T)
-        return knots[:, -1] - knots[:, 0]
+        return T @ _duration_weights(T.shape[1])
 
     def sampled_maxima(self, T: np.ndarray, R: np.ndarray, samples: int) -> list[np.ndarray]:
         """Max |velocity|, |acceleration|, |jerk| sampled at ``samples`` u per segment (the dense
@@ -626,7 +640,8 @@ class PenaltyFitness:
     def dense_check(self, T: np.ndarray, R: np.ndarray):
         """The winner re-measured independently by sampling at :data:`DENSE_SAMPLES` u per
         segment (docs/methods.md); with time scaling T is slowed down if that measurement finds
-        a limit exceeded (it never did: the fitness's maxima are exact), never sped up.
+        a limit exceeded (on bspline-ga's own splines it never had to: the fitness's maxima are
+        exact there), never sped up.
 
         Parameters
         ----------
@@ -666,12 +681,11 @@ class PenaltyFitness:
         """Decode, measure (exact maxima), time-scale if the option says so, and rank, for a
         population of decoded genes (pop, genes)."""
         T, R = self.layout.control_points(values)
-        extrema = spline_maxima.population_maxima(T, R, self.options.samples)  # (pop, columns) each
-        ratios = np.stack([(m * w).max(axis=1) if len(w) > 1 else m[:, 0] * w[0]
-                           for m, w in zip(extrema, self._column_weights)])
-        monotone = np.all(np.isfinite(ratios), axis=0)  # the maxima are inf where t(u) is not monotone
+        extrema = spline_maxima.population_maxima(T, R, self.options.samples)  # (3, pop, columns)
+        ratios = (extrema * self._column_weights).max(axis=2)
+        monotone = np.isfinite(ratios).all(axis=0)  # the maxima are inf where t(u) is not monotone
         durations = self.durations(T)
-        penalty = np.zeros(len(values))
+        penalty = 0.0
         within = monotone
         if self.options.time_scaling:  # every individual onto the limits: no penalty can apply
             factor = self.scale_factors(ratios)
