@@ -63,7 +63,8 @@ TILT = {"sqp": 0.3, "ipopt": 0.02}
 SQP_MAX_SEGMENTS = 10
 
 #: the solvers whose phase 1 keeps only the rows it needs (``Formulation.common_time_rows``: the
-#: same feasible set in 40 % of the rows); the SQP keeps every row (docs/methods.md)
+#: same feasible set in 40 % of the rows), except under torque limits; the SQP keeps every row
+#: (docs/methods.md)
 REDUCED_PHASE_ONE = ("ipopt",)
 
 #: the phases IPOPT solves the free-time problem in from cold: a random start, and the retry from
@@ -178,6 +179,7 @@ class _Solvers:
         self._buffer, self._evaluate = constraints.buffer()
         self._rows = (np.zeros(constraints.size1_out(0)), np.zeros(constraints.size1_out(1)))
         self._tolerance, self._max_iter = tolerance, max_iter
+        self._torque = dynamics is not None
         self._built: dict[tuple[str, str], IpoptSolver | SqpSolver] = {}
         self.build_time_s = time.perf_counter() - start
 
@@ -192,6 +194,11 @@ class _Solvers:
         self._evaluate()
         return self._rows[0].copy(), self._rows[1].copy()
 
+    def reduced_phase_one(self, solver: str) -> bool:
+        """Whether phase 1 of ``solver`` keeps only ``Formulation.common_time_rows`` (not under
+        torque limits: there it moved 4 of 56 dynamics-suite optima, 3 better, 1 worse)."""
+        return solver in REDUCED_PHASE_ONE and not self._torque
+
     def get(self, solver: str, phase: str) -> tuple[IpoptSolver | SqpSolver, bool]:
         """The ``solver`` ("sqp" or "ipopt") of ``phase`` ("common_time", "free_time" or
         "random_start" or "retry": the free-time problem, IPOPT started cold), and whether this call
@@ -201,7 +208,7 @@ class _Solvers:
             return self._built[key], False
         start = time.perf_counter()
         form = self.formulation
-        x, f, g = (form.common_time(solver in REDUCED_PHASE_ONE) if phase == "common_time"
+        x, f, g = (form.common_time(self.reduced_phase_one(solver)) if phase == "common_time"
                    else (form.x, form.f, form.g))
         if solver == "sqp":
             built = SqpSolver(x, form.p, f, g, self._tolerance, self._max_iter)
@@ -467,7 +474,7 @@ class _Run:
 
     def _phase_one_rows(self, bounds: dict, solver: str) -> dict:
         """``bounds`` with lbg and ubg of the rows phase 1 of ``solver`` keeps."""
-        if solver not in REDUCED_PHASE_ONE:
+        if not self.solvers.reduced_phase_one(solver):
             return bounds
         rows = self.solvers.formulation.common_time_rows()
         return {**bounds, "lbg": bounds["lbg"][rows], "ubg": bounds["ubg"][rows]}
@@ -493,7 +500,8 @@ class _Run:
         self.stats["common_time_duration_s"] = _duration(np.full(shape.increments, common.x[0]))
         self.common = replace(common, x=np.concatenate([np.full(shape.increments, common.x[0]), common.x[1:]]))
         lam_x = np.concatenate([np.zeros(shape.increments), common.lam_x[1:]])
-        lam_g = form.common_time_multipliers(common.lam_g) if common.solver in REDUCED_PHASE_ONE else common.lam_g
+        lam_g = (form.common_time_multipliers(common.lam_g) if self.solvers.reduced_phase_one(common.solver)
+                 else common.lam_g)
 
         def start(solver: str):
             x0 = self.common.x.copy()
