@@ -63,13 +63,20 @@ def _chain_matrix(degree: int, m: int) -> np.ndarray:
 
 
 def _critical_polynomials(rho1: np.ndarray, t1: np.ndarray):
-    """P, M, K from the coefficients (highest first) of rho' and t', each (3, N): (4, N), (5, N),
-    (5, N) coefficients, highest first, P and M with a leading zero (P's u^3 terms cancel)."""
-    def chain(X, degree, m):
-        return _chain_matrix(degree, m) @ (X[:, None] * t1[None]).reshape(-1, t1.shape[1])
-    P = chain(rho1, 2, 1)
-    M = chain(P, 3, 3)
-    return P, M, chain(M[1:], 3, 5)
+    """The numerators and critical polynomials of A and J, coefficients highest first, from those
+    of rho' and t' (each (3, N)): numerators (2, 4, N) P and M, critical (5, 2 N) M and K side by
+    side (P's u^3 terms cancel and M has no u^4 term: leading zeros)."""
+    count = t1.shape[1]
+    numerators, critical = np.empty((2, 4, count)), np.empty((5, 2 * count))
+
+    def chain(X, degree, m, out):
+        return np.matmul(_chain_matrix(degree, m), (X[:, None] * t1[None]).reshape(-1, count), out=out)
+
+    P = chain(rho1, 2, 1, numerators[0])
+    M = chain(P, 3, 3, critical[:, :count])
+    numerators[1] = M[1:]
+    chain(M[1:], 3, 5, critical[:, count:])
+    return numerators, critical
 
 
 @functools.lru_cache(maxsize=None)
@@ -114,10 +121,10 @@ def population_maxima(T, R, samples: int = SAMPLES):
     rho1 = (D @ np.swapaxes(R, 0, 1).reshape(n, pop * columns)).reshape(3, count)
     t1 = D @ T.T
     t1 = (np.repeat(t1, columns, axis=1) if columns > 1 else t1).reshape(3, count)
-    P, M, K = _critical_polynomials(rho1, t1)
+    numerators, critical = _critical_polynomials(rho1, t1)
     with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
-        velocity = _velocity_maxima(rho1, t1, P[1:])
-        refined = _refined_maxima(P, M, K, t1, samples)
+        velocity = _velocity_maxima(rho1, t1, numerators[0, 1:])
+        refined = _refined_maxima(numerators, critical, t1, samples)
     maxima = np.concatenate([velocity, refined]).reshape(3, segments, pop, columns).max(axis=1)
     return np.where(bspline.is_time_monotone(T)[None, :, None], maxima, np.inf)
 
@@ -138,13 +145,11 @@ def _velocity_maxima(rho1: np.ndarray, t1: np.ndarray, P) -> np.ndarray:
     return np.fmax.reduce(np.abs(velocity, out=velocity), axis=0)[None]
 
 
-def _refined_maxima(P: np.ndarray, M: np.ndarray, K: np.ndarray, t1: np.ndarray, samples: int) -> np.ndarray:
+def _refined_maxima(numerators: np.ndarray, critical: np.ndarray, t1: np.ndarray, samples: int) -> np.ndarray:
     """(2, N) max |P/t'^3| (acceleration) and |M/t'^5| (jerk) on [0, 1]: the grid's largest
-    sample of each, Newton-refined onto the nearby root of M or K. P (4, N), M (5, N), K (5, N)
-    as :func:`_critical_polynomials` returns them, t1 (3, N)."""
+    sample of each, Newton-refined onto the nearby root of M or K. numerators (2, 4, N) and
+    critical (5, 2 N) as :func:`_critical_polynomials` returns them, t1 (3, N)."""
     count = t1.shape[1]
-    # A and J side by side (2 N columns): numerators P, M as cubics, critical M, K as quartics
-    numerators, critical = np.stack([P, M[1:]]), np.concatenate([M, K], axis=1)  # (2, 4, N), (5, 2 N)
     grid = _grid(samples)
     inverse = 1.0 / (grid[:, 1:] @ t1)  # 1 / t' on the grid, then 1 / t'^3, 1 / t'^5
     square = inverse * inverse
