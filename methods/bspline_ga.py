@@ -430,10 +430,12 @@ class BSplineGAPlanner:
         """The GA over ``layout``'s box, its winner rebuilt by :func:`family_plan`."""
         result = ga.run(fitness, layout.low, layout.high, self.settings, rng)
         found_feasible = result.best_feasible_values is not None
+        best_durations, best_feasible_durations = _history_durations(fitness, result.history_values,
+                                                                     result.history_feasible_values)
         stats = {
             "history": {"best_fitness": result.history_fitness.tolist(),
-                        "best_duration_s": fitness.evaluate(result.history_values).durations.tolist(),
-                        "best_feasible_duration_s": _best_feasible_durations(fitness, result.history_feasible_values),
+                        "best_duration_s": best_durations,
+                        "best_feasible_duration_s": best_feasible_durations,
                         "evaluations": result.history_evaluations.tolist()},
             # the GA's own clock at each generation's end: a timing, so outside the reproducible history
             "generation_clock_s": np.round(result.history_elapsed_s, 6).tolist(),
@@ -497,16 +499,16 @@ def family_plan(problem: Problem, fitness: "PenaltyFitness", winner: np.ndarray,
     return Plan(trajectory, time.perf_counter() - started, PlanStatus.OK, stats, message)
 
 
-def _best_feasible_durations(fitness, history: np.ndarray) -> list[float | None]:
-    """Durations, s, of the best-so-far individuals the GA's own check called feasible, one per
-    generation (``history``: (generations, genes), NaN rows before the first); None before it."""
-    found = ~np.isnan(history).any(axis=1)
-    durations = [None] * len(history)
-    if found.any():
-        values = fitness.evaluate(history[found]).durations
-        for index, value in zip(np.flatnonzero(found), values):
-            durations[index] = float(value)
-    return durations
+def _history_durations(fitness, best: np.ndarray, best_feasible: np.ndarray):
+    """Durations, s, per generation of the best individual (``best``: (generations, genes)) and of
+    the best-so-far one the GA's own check called feasible (``best_feasible``: NaN rows before the
+    first; None there), both from one evaluation: two lists."""
+    found = ~np.isnan(best_feasible).any(axis=1)
+    durations = fitness.evaluate(np.concatenate([best, best_feasible[found]])).durations
+    feasible = [None] * len(best_feasible)
+    for index, value in zip(np.flatnonzero(found), durations[len(best):]):
+        feasible[index] = float(value)
+    return durations[:len(best)].tolist(), feasible
 
 
 class BSplineGAPaperPlanner(BSplineGAPlanner):
