@@ -48,7 +48,7 @@ from methods.plan import Plan, PlanStatus
 from methods.nlp_collision import CollisionSpec, collision_block
 from methods.nlp_formulation import BLOCKS, MIN_INCREMENT_S, Formulation, NlpShape
 from methods.nlp_solvers import IpoptSolver, Solution, SqpSolver
-from methods.nlp_torque import torque_limits
+from methods.nlp_torque import torque_ipopt_settings, torque_limits
 from methods.ompl_path import OmplOptions, PathFailure, plan_path
 from methods.path_spline import SplineFailure, certified_clearance, smooth_path
 from methods.problem import Problem
@@ -172,6 +172,7 @@ class _Solvers:
                                   if isinstance(spec, CollisionSpec))
         if dynamics is not None:
             builders += (torque_limits(dynamics, torque_samples),)
+        self._torque = dynamics is not None
         self.formulation = Formulation.build(shape, builders)
         constraints = casadi.Function("bspline_nlp_g", [self.formulation.x, self.formulation.p],
                                       [self.formulation.g, self.formulation.static])
@@ -216,7 +217,9 @@ class _Solvers:
             warm = phase == "free_time" and not form.shape.fixed_path  # a fixed path's time law starts cold
             first = {} if form.shape.segments <= SQP_MAX_SEGMENTS else (
                 _IPOPT_FIRST_COMMON_TIME if phase == "common_time" else _IPOPT_FIRST)
-            settings = {**(_WARM_START if warm else {}), **first, **(_LIMITED_MEMORY if form.shape.extra else {})}
+            settings = {**(_WARM_START if warm else {}), **first,
+                        **(torque_ipopt_settings(phase) if self._torque else {}),
+                        **(_LIMITED_MEMORY if form.shape.extra else {})}
             built = IpoptSolver(x, form.p, f, g, self._tolerance, self._max_iter, settings)
         self._built[key] = built
         self.build_time_s += time.perf_counter() - start

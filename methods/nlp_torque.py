@@ -18,6 +18,21 @@ from methods.nlp_formulation import ConstraintBlock, SplineVariables
 from methods.problem import Problem
 
 
+#: IPOPT settings of a problem with the torque block: MUMPS with the approximate minimum degree
+#: ordering (its default automatic choice took ~15 % longer per iteration, the same iterates)
+TORQUE_IPOPT = {"ipopt.mumps_pivot_order": 0}
+
+#: ... and in phase 1 a quasi-Newton Hessian (a start only: 13 iterations instead of 25 on the
+#: dynamics task, without the torque rows' exact Hessian; docs/methods.md#torque-limits)
+TORQUE_IPOPT_COMMON_TIME = {**TORQUE_IPOPT, "ipopt.hessian_approximation": "limited-memory"}
+
+
+def torque_ipopt_settings(phase: str) -> dict:
+    """The IPOPT settings :data:`TORQUE_IPOPT` (and :data:`TORQUE_IPOPT_COMMON_TIME` for
+    ``phase`` "common_time") of a problem with the torque block."""
+    return TORQUE_IPOPT_COMMON_TIME if phase == "common_time" else TORQUE_IPOPT
+
+
 def torque_samples(segments: int, samples: int) -> list[list[float]]:
     """Per segment, the u where torques are imposed: ``samples`` equally spaced in [0, 1], a knot
     once (as u = 0 of the later segment), not the two ends of the motion."""
