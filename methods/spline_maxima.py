@@ -126,7 +126,8 @@ def population_maxima(T, R, samples: int = SAMPLES):
         velocity = _velocity_maxima(rho1, t1, numerators[0, 1:])
         refined = _refined_maxima(numerators, critical, t1, samples)
     maxima = np.concatenate([velocity, refined]).reshape(3, segments, pop, columns).max(axis=1)
-    return np.where(bspline.is_time_monotone(T)[None, :, None], maxima, np.inf)
+    monotone = bspline.is_time_monotone(T)
+    return maxima if monotone.all() else np.where(monotone[None, :, None], maxima, np.inf)
 
 
 def _velocity_maxima(rho1: np.ndarray, t1: np.ndarray, P) -> np.ndarray:
@@ -139,7 +140,7 @@ def _velocity_maxima(rho1: np.ndarray, t1: np.ndarray, P) -> np.ndarray:
     u[0], u[1] = 0.0, 1.0
     np.divide(q, p2, out=u[2])
     np.divide(p0, q, out=u[3])
-    np.clip(u, 0.0, 1.0, out=u)
+    np.clip(u[2:], 0.0, 1.0, out=u[2:])
     velocity = _horner(rho1, u)
     velocity /= _horner(t1, u)
     return np.fmax.reduce(np.abs(velocity, out=velocity), axis=0)[None]
