@@ -40,7 +40,7 @@ from typing import Literal
 import numpy as np
 
 from methods import bspline, ga, spline_maxima
-from methods.options import build_options
+from methods.options import MAX_CLEARANCE_M, MAX_COLLISION_SAMPLES, build_options, check_ranges
 from methods.plan import Plan, PlanStatus, stationary_plan
 from methods.problem import Problem
 from methods.torque_scaling import PopulationTorque, rest_violation
@@ -353,20 +353,58 @@ class BSplineGAPaperOptions(BSplineSearchOptions):
     ratio_range: tuple[float, float] = (0.0, 1.0)
 
 
+#: fitness evaluations of one plan at most (population x generations; bspline-cmaes' and bspline-de's
+#: ``evaluations``): at bspline-ga's measured 4 us an evaluation (40 ms for 10,000, README), about
+#: 7 minutes a plan, and a sweep makes one per task and seed
+MAX_EVALUATIONS = 100_000_000
+#: individuals at most: the fitness holds several (population, 7 x samples, dof) float arrays at once,
+#: about 0.27 GB each at 100,000 with the default 8 samples and 6 joints
+MAX_POPULATION = 100_000
+#: the time genes' decoding range at most this far from the uniform time law (units of D*/7): beyond,
+#: a segment's jerk (~ 1 / T^3) spans more than 18 decades and the fitness's penalties lose precision
+TIME_RANGE_BOUNDS = (1e-3, 1e3)
+#: shape genes' and path-point ratios' ranges at most this wide: already paths leaving every
+#: joint range by orders of magnitude
+MAX_RATIO = 1e3
+#: the numbers of :class:`BSplineSearchOptions` and their (low, high), inclusive (None: unbounded)
+SEARCH_RANGES = {
+    "population": (2, MAX_POPULATION),
+    "generations": (1, 1_000_000),  # 0.4 ms a generation at the default population: ~7 minutes
+    "bits": (1, 52),  # a gene decodes through a float's 52-bit mantissa
+    "samples": (3, 1024),  # grid points per segment: memory as population x 7 x samples x dof
+    "collision_samples": (1, MAX_COLLISION_SAMPLES),
+    "clearance_m": (0, MAX_CLEARANCE_M),
+    # penalty weights of eqs. (15)-(16): a billion per unit of shortfall already dwarfs any duration
+    **{name: (None, 1e9) for name in ("K", "K_t", "K_V", "K_A", "K_J", "K_C")},
+}
+
+
 def check_search_options(options: BSplineSearchOptions) -> None:
     """Raise ValueError naming the first option outside its meaningful range."""
     low, high = options.time_range
-    if options.samples < 3:
-        raise ValueError(f"samples must be >= 3, got {options.samples}")
+    check_ranges(options, SEARCH_RANGES)
+    if options.population * options.generations > MAX_EVALUATIONS:
+        raise ValueError(f"option 'generations': expected population x generations <= {MAX_EVALUATIONS:,} "
+                         f"fitness evaluations, got {options.population:,} x {options.generations:,}")
     if not 0 <= options.margin < 1:
         raise ValueError(f"margin must be in [0, 1), got {options.margin}")
     if not 0 < low <= high:
         raise ValueError(f"time_range must satisfy 0 < low <= high, got {options.time_range}")
+    if not TIME_RANGE_BOUNDS[0] <= low <= high <= TIME_RANGE_BOUNDS[1]:
+        raise ValueError(f"option 'time_range': expected {TIME_RANGE_BOUNDS[0]:g} <= low <= high <= "
+                         f"{TIME_RANGE_BOUNDS[1]:g} (units of D*/7), got {list(options.time_range)}")
     if getattr(options, "shape_range", 1.0) <= 0:
         raise ValueError(f"shape_range must be positive, got {options.shape_range}")
     deviation = getattr(options, "joint_deviation", None)
     if deviation is not None and not deviation > 0:
         raise ValueError(f"joint_deviation must be positive (or none), got {deviation}")
+    for name in ("shape_range", "joint_deviation"):
+        if (getattr(options, name, None) or 0) > MAX_RATIO:
+            raise ValueError(f"option {name!r}: expected {name} <= {MAX_RATIO:g}, got {getattr(options, name):g}")
+    ratios = getattr(options, "ratio_range", (0.0, 1.0))
+    if not -MAX_RATIO <= ratios[0] <= ratios[1] <= MAX_RATIO:
+        raise ValueError(f"option 'ratio_range': expected {-MAX_RATIO:g} <= low <= high <= {MAX_RATIO:g}, "
+                         f"got {list(ratios)}")
     if options.collision_samples < 1 or not options.clearance_m >= 0 or not options.K_C >= 0:
         raise ValueError(f"collision_samples must be >= 1, clearance_m and K_C >= 0, got {options.collision_samples}, "
                          f"{options.clearance_m}, {options.K_C}")

@@ -42,8 +42,8 @@ import numpy as np
 
 from methods import bspline, spline_maxima
 from methods.bspline_ga import SEGMENTS as GA_SEGMENTS
-from methods.bspline_ga import BSplineGAPlanner
-from methods.options import build_options
+from methods.bspline_ga import SEARCH_RANGES, BSplineGAPlanner
+from methods.options import MAX_CLEARANCE_M, MAX_COLLISION_SAMPLES, build_options, check_ranges
 from methods.plan import Plan, PlanStatus
 from methods.nlp_collision import CollisionSpec, collision_block
 from methods.nlp_formulation import BLOCKS, MIN_INCREMENT_S, Formulation, NlpShape
@@ -102,6 +102,21 @@ _LIMITED_MEMORY = {"ipopt.hessian_approximation": "limited-memory"}
 
 #: the bspline-ga options that ``init="ga"`` hands its inner GA (GA option -> NLP option); the
 #: inner GA's other options are bspline-ga's defaults
+#: the numbers of :class:`BsplineNlpOptions` and their (low, high), inclusive (None: unbounded)
+NLP_RANGES = {
+    # the NLP has segments x samples x dof rows per limit and side: 96,000 at 1,000 segments, 16 samples
+    # and 6 joints, where each IPOPT iteration factorises a matrix of that size
+    "segments": (4, 1000),
+    "samples": (2, 1024),  # rows per segment, as segments
+    "torque_samples": (2, 1024),  # each a CasADi inverse-dynamics evaluation per segment and iteration
+    "ga_population": SEARCH_RANGES["population"],  # the inner bspline-ga's bounds
+    "ga_generations": SEARCH_RANGES["generations"],
+    "starts": (1, 1000),  # each start is one more solve of phase 2
+    "max_iter": (1, 100_000),  # iterations per phase and solver
+    "tolerance": (None, 1.0),  # a tolerance of 1 accepts a point violating every row by as much
+    "collision_samples": (1, MAX_COLLISION_SAMPLES),
+    "clearance_m": (0, MAX_CLEARANCE_M),
+}
 INNER_GA_OPTIONS = {"population": "ga_population", "generations": "ga_generations", "per_joint": "per_joint",
                     "margin": "margin"}
 
@@ -277,21 +292,13 @@ class BsplineNlpPlanner:
     def __init__(self, **options):
         self.options = build_options(BsplineNlpOptions, options)
         o = self.options
-        for name, value, least in (("segments", o.segments, 4), ("samples", o.samples, 2),
-                                   ("torque_samples", o.torque_samples, 2),
-                                   ("ga_population", o.ga_population, 2), ("ga_generations", o.ga_generations, 1),
-                                   ("starts", o.starts, 1), ("max_iter", o.max_iter, 1),
-                                   ("collision_samples", o.collision_samples, 1)):
-            if value < least:
-                raise ValueError(f"option {name!r}: at least {least}, got {value}")
+        check_ranges(o, NLP_RANGES)
         if not 0.0 <= o.margin < 1.0:
             raise ValueError(f"option 'margin': expected 0 <= margin < 1, got {o.margin}")
         if not o.tolerance > 0:
             raise ValueError(f"option 'tolerance': expected a positive number, got {o.tolerance}")
         if o.init == "ga" and o.segments != GA_SEGMENTS:
             raise ValueError(f"option 'init': 'ga' needs segments={GA_SEGMENTS} (the GA's family), got {o.segments}")
-        if not o.clearance_m >= 0:
-            raise ValueError(f"option 'clearance_m': expected a number >= 0, got {o.clearance_m}")
         self.ompl = OmplOptions.from_option(o.ompl)
         self.stochastic = o.init in ("ga", "ompl") or o.starts > 1
         # the GA whose solution phase 2 starts from (built here so that its options are checked now)

@@ -41,7 +41,7 @@ from typing import TYPE_CHECKING, Literal
 import numpy as np
 
 from methods.ompl_path import OmplOptions
-from methods.options import build_options
+from methods.options import MAX_CLEARANCE_M, MAX_COLLISION_SAMPLES, build_options, check_ranges
 from methods import bspline
 from methods.plan import Plan, PlanStatus, stationary_plan
 from methods.problem import Problem
@@ -58,6 +58,18 @@ INFLUENCE_M = 0.05
 
 #: the shortest duration of the initial guess, s (a motion of zero length still needs T > 0)
 _MIN_GUESS_DURATION = 1e-3
+
+
+#: upper bounds of :class:`DrakeKtoOptions`' numbers (the lower ones depend on ``order``: checked in turn)
+KTO_RANGES = {
+    "order": (None, 16),  # a degree-15 B-spline: far past any jerk-limited use, and its basis ill-conditioned
+    # the program's variables and its velocity, acceleration and jerk constraints grow as control
+    # points x joints: 1,000 is 50 times the default, where every solve takes far beyond a sweep's budget
+    "control_points": (None, 1000),
+    "effort_samples": (None, 10_000),  # one inverse-dynamics constraint (and its gradient) per sample
+    "collision_samples": (None, MAX_COLLISION_SAMPLES),
+    "clearance_m": (None, MAX_CLEARANCE_M),
+}
 
 
 @dataclass(frozen=True)
@@ -98,6 +110,7 @@ class DrakeKtoPlanner:
 
     def __init__(self, **options):
         self.options = build_options(DrakeKtoOptions, options)
+        check_ranges(self.options, KTO_RANGES)
         if self.options.order < 4:
             raise ValueError(f"option 'order': a jerk bound needs order >= 4, got {self.options.order}")
         if self.options.control_points < self.options.order:

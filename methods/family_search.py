@@ -21,7 +21,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from methods import bspline_ga
-from methods.bspline_ga import BSplineGAOptions
+from methods.bspline_ga import MAX_EVALUATIONS, MAX_POPULATION, BSplineGAOptions
+from methods.options import check_ranges
 from methods.plan import Plan
 from methods.problem import Problem
 
@@ -42,7 +43,9 @@ class FamilyOptions:
 
     def family_planner(self) -> bspline_ga.BSplineGAPlanner:
         """bspline-ga with these options: its ``search_space`` is what the optimiser searches
-        (and its constructor checks them)."""
+        (and its constructor checks them); ``evaluations`` and ``population`` checked against
+        bspline-ga's bounds of its budget and population (:data:`methods.bspline_ga.MAX_EVALUATIONS`)."""
+        check_ranges(self, {"evaluations": (None, MAX_EVALUATIONS), "population": (None, MAX_POPULATION)})
         return bspline_ga.BSplineGAPlanner(**{field.name: getattr(self, field.name)
                                               for field in dataclasses.fields(FamilyOptions)
                                               if field.name != "evaluations"})

@@ -18,7 +18,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from methods.options import build_options
+from methods.options import MAX_CLEARANCE_M, build_options, check_ranges
 from methods.problem import Problem
 
 #: an edge is first checked at points this far apart in the workspace (the bound does the rest), m
@@ -29,6 +29,16 @@ EXACT_WITHIN_M = 0.03
 SIMPLIFY_ROUNDS = 3
 #: attempts of each simplification step per round (at most; a quarter in a row without gain ends it)
 SHORTCUT_STEPS = 100
+
+
+#: the numbers of :class:`OmplOptions` and their (low, high), inclusive (``time_budget_s`` also > 0)
+OMPL_RANGES = {
+    # RRT-Connect runs until its budget where no path exists: an hour of one plan is beyond any sweep
+    "time_budget_s": (0.0, 3600.0),
+    # RRT-Connect's step: 100 rad is beyond the joint-range diagonal of any manipulator (six joints of 2 x 2 pi: 31 rad)
+    "range_rad": (0.0, 100.0),
+    "margin_m": (0.0, MAX_CLEARANCE_M),
+}
 
 
 class PathFailure(Exception):
@@ -63,12 +73,11 @@ class OmplOptions:
         """
         try:
             options = build_options(cls, dict(value))
+            check_ranges(options, OMPL_RANGES)
+            if options.time_budget_s == 0:
+                raise ValueError(f"time_budget_s must be > 0, got {options.time_budget_s}")
         except ValueError as error:
             raise ValueError(f"option 'ompl': {error}") from None
-        for name, low, strict in (("time_budget_s", 0.0, True), ("range_rad", 0.0, False), ("margin_m", 0.0, False)):
-            value = getattr(options, name)
-            if value < low or (strict and value == low):
-                raise ValueError(f"option 'ompl': {name} must be {'>' if strict else '>='} {low:g}, got {value}")
         return options
 
 

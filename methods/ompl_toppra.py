@@ -13,11 +13,11 @@ import time
 from dataclasses import dataclass, field
 
 from methods.ompl_path import OmplOptions, PathFailure, plan_path
-from methods.options import build_options
+from methods.options import build_options, check_ranges
 from methods.path_spline import SplineFailure, smooth_path
 from methods.plan import Plan, PlanStatus, stationary_plan
 from methods.problem import Problem
-from methods.toppra_planner import ToppraPlanner
+from methods.toppra_planner import GRIDPOINTS, ToppraPlanner
 
 
 @dataclass(frozen=True)
@@ -49,9 +49,8 @@ class OmplToppraPlanner:
     def __init__(self, **options):
         self.options = build_options(OmplToppraOptions, options)
         self.ompl = OmplOptions.from_option(self.options.ompl)
-        if self.options.samples_per_segment < 1:
-            raise ValueError(f"option 'samples_per_segment': expected a positive number, "
-                             f"got {self.options.samples_per_segment}")
+        # samples_per_segment: TOPP-RA's waypoints (each joins its grid) per B-spline segment
+        check_ranges(self.options, {"samples_per_segment": (1, 1024), "gridpoints": GRIDPOINTS})
 
     def plan(self, problem: Problem, seed: int = 0) -> Plan:
         started = time.perf_counter()

@@ -1,4 +1,5 @@
-"""Checked planner options: a dataclass per planner, filled from keyword arguments."""
+"""Checked planner options: a dataclass per planner, filled from keyword arguments, and the
+range check of its numbers (:func:`check_ranges`; the bounds shared by several planners here)."""
 
 from __future__ import annotations
 
@@ -30,6 +31,35 @@ def build_options(options_class, given: dict):
         if not _matches(value, hints[name]):
             raise ValueError(f"option {name!r}: expected {_describe(hints[name])}, got {_short(value)}")
     return options_class(**given)
+
+
+#: m, most clearance an obstacle option may ask for: beyond a manipulator's whole reach (about 1 m)
+#: ten times over, so that no path could keep it
+MAX_CLEARANCE_M = 10.0
+#: collision samples per segment at most: the clearance test's time and memory grow with them (every
+#: sample of every individual, or NLP rows); 256 is over 60 times the defaults (3-4)
+MAX_COLLISION_SAMPLES = 256
+
+
+def check_ranges(options, ranges: dict) -> None:
+    """Raise ValueError for the first option outside its range, naming it and the range.
+
+    Parameters
+    ----------
+    options : the options dataclass instance
+    ranges : option name -> (low, high), both inclusive, either None for no bound
+    """
+    for name, (low, high) in ranges.items():
+        value = getattr(options, name)
+        if value is not None and ((low is not None and value < low) or (high is not None and value > high)):
+            bounds = " <= ".join([*([_number(low)] if low is not None else []), name,
+                                  *([_number(high)] if high is not None else [])])
+            raise ValueError(f"option {name!r}: expected {bounds}, got {_number(value)}")
+
+
+def _number(value) -> str:
+    """An option's number for a message: an integer with thousands separators, a float by ``g``."""
+    return f"{value:,}" if isinstance(value, int) else f"{value:g}"
 
 
 #: integers of options fit in 64 bits (what NumPy and the solvers take)

@@ -25,7 +25,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from methods import bspline
-from methods.options import build_options
+from methods.options import build_options, check_ranges
 from methods.plan import Plan, PlanStatus
 from methods.problem import Problem
 from methods.trajectory import PiecewisePolynomial
@@ -43,6 +43,10 @@ _BSPLINE_SAMPLES = 8
 
 #: waypoints must start and end at the problem's q_start / q_goal within this, rad
 _ENDPOINT_TOLERANCE = 1e-9
+
+
+#: TOPP-RA's grid intervals: one small LP per grid point, twice; 100,000 is 1,000 times the default
+GRIDPOINTS = (1, 100_000)
 
 
 @dataclass(frozen=True)
@@ -76,8 +80,7 @@ class ToppraPlanner:
                              f"of waypoints, got {path!r}")
         if not isinstance(path, str):
             _waypoint_array(path)
-        if self.options.gridpoints < 1:
-            raise ValueError(f"option 'gridpoints': expected a positive number, got {self.options.gridpoints}")
+        check_ranges(self.options, {"gridpoints": GRIDPOINTS})
 
     def plan(self, problem: Problem, seed: int = 0) -> Plan:
         # imported here: toppra imports matplotlib.pyplot and scipy.interpolate (~1.5 s), which

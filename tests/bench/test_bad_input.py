@@ -106,6 +106,20 @@ CASES = [
      "SUITE:6: task 'table4': q_start: entry 1 is an integer of about 401 digits, too large for a number (rad)"),
     ("a 400-digit option", with_methods(PAPER_SUITE, f'name = "bspline-ga"\npopulation = 1{"0" * 400}'), ["run", "SUITE"],
      "SUITE:11: method 'bspline-ga': option 'population': expected int, got an integer of about 401 digits"),
+    # absurd but well-typed method options are refused at load, with their allowed range
+    ("population = 10^9", with_methods(PAPER_SUITE, 'name = "bspline-ga"\npopulation = 1000000000'), ["run", "SUITE"],
+     "SUITE:11: method 'bspline-ga': option 'population': expected 2 <= population <= 100,000, got 1,000,000,000"),
+    ("time_range = [1e-300, 1e300]", with_methods(PAPER_SUITE, 'name = "bspline-ga"\ntime_range = [1e-300, 1e300]'),
+     ["run", "SUITE"], "SUITE:11: method 'bspline-ga': option 'time_range': expected 0.001 <= low <= high <= 1000"),
+    ("evaluations = 10^12", with_methods(PAPER_SUITE, 'name = "bspline-cmaes"\nevaluations = 1000000000000'),
+     ["run", "SUITE"], "SUITE:11: method 'bspline-cmaes': option 'evaluations': expected evaluations <= 100,000,000"),
+    ("segments = 100000", with_methods(PAPER_SUITE, 'name = "bspline-nlp"\nsegments = 100000'), ["run", "SUITE"],
+     "SUITE:11: method 'bspline-nlp': option 'segments': expected 4 <= segments <= 1,000, got 100,000"),
+    ("control_points = 10^6", with_methods(PAPER_SUITE, 'name = "drake-kto"\ncontrol_points = 1000000'), ["run", "SUITE"],
+     "SUITE:11: method 'drake-kto': option 'control_points': expected control_points <= 1,000, got 1,000,000"),
+    ("an hour-long OMPL budget", with_methods(PAPER_SUITE, 'name = "ompl-toppra"\nompl = { time_budget_s = 1e9 }'),
+     ["run", "SUITE"], "SUITE:11: method 'ompl-toppra': option 'ompl': option 'time_budget_s': expected 0 <= "
+                       "time_budget_s <= 3600, got 1e+09"),
     ("seeds = 10^12 in the file", with_methods(PAPER_SUITE.replace('robot = "aubo_i5"', 'robot = "aubo_i5"\nseeds = '
                                                                    '1000000000000'), RUCKIG), ["run", "SUITE"],
      "SUITE:3: seeds: expected at most 100,000 seeds, got 1000000000000"),

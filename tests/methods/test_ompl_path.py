@@ -60,7 +60,10 @@ def test_ompl_toppra_is_collision_free_and_rejected_only_for_what_toppra_ignores
 
 
 @pytest.mark.parametrize("ompl, words", [({"time_budget_s": 0}, "time_budget_s must be > 0"),
-                                         ({"margin": 0.1}, "unknown option 'margin'")])
+                                         ({"margin": 0.1}, "unknown option 'margin'"),
+                                         ({"time_budget_s": 1e9}, "time_budget_s <= 3600"),
+                                         ({"range_rad": 1e300}, "range_rad <= 100"),
+                                         ({"margin_m": 1e6}, "margin_m <= 10")])
 def test_bad_ompl_options_are_refused(ompl, words):
     with pytest.raises(ValueError, match=f"option 'ompl': .*{words}"):
         REGISTRY["ompl-toppra"](ompl=ompl)

@@ -2,12 +2,15 @@
 
 from __future__ import annotations
 
+import dataclasses
+import typing
 from dataclasses import dataclass, field
 from typing import Literal, Optional
 
 import pytest
 
-from methods.options import build_options
+from methods import REGISTRY
+from methods.options import build_options, check_ranges
 
 
 @dataclass(frozen=True)
@@ -44,3 +47,30 @@ def test_ill_typed_options_are_rejected_naming_the_option(given, name):
 def test_unknown_options_are_rejected_listing_the_known_ones():
     with pytest.raises(ValueError, match="unknown option 'colour'.*count"):
         build_options(Example, dict(colour="red"))
+
+
+def test_a_number_outside_its_range_is_rejected_naming_the_option_and_the_range():
+    with pytest.raises(ValueError, match=r"^option 'count': expected 1 <= count <= 1,000, got 1,001$"):
+        check_ranges(Example(count=1001), {"count": (1, 1000)})
+    with pytest.raises(ValueError, match=r"^option 'scale': expected scale <= 2, got 2.5$"):
+        check_ranges(Example(scale=2.5), {"scale": (None, 2.0), "limit": (0, 1)})  # limit None: not checked
+    check_ranges(Example(count=1000, scale=2.0), {"count": (1, 1000), "scale": (None, 2.0)})
+
+
+#: an absurd value of each kind of number an option can hold
+_ABSURD = {int: 10**15, float: 1e300, tuple[float, float]: (1.0, 1e300), float | None: 1e300}
+
+
+def _numeric_options():
+    for name, planner in REGISTRY.items():
+        hints = typing.get_type_hints(planner.Options)
+        for option in dataclasses.fields(planner.Options):
+            if hints[option.name] in _ABSURD:
+                yield pytest.param(planner, option.name, _ABSURD[hints[option.name]], id=f"{name}-{option.name}")
+
+
+@pytest.mark.parametrize("planner, name, value", list(_numeric_options()))
+def test_every_numeric_option_of_every_method_is_bounded(planner, name, value):
+    """An absurd but well-typed number (10^15, 1e300) is refused by the constructor, naming the option."""
+    with pytest.raises(ValueError, match=name):
+        planner(**{name: value})
