@@ -100,12 +100,10 @@ _IPOPT_FIRST_COMMON_TIME = {**_IPOPT_FIRST, "ipopt.mu_strategy": "adaptive"}
 #: took minutes to build and evaluate; docs/methods.md#bspline-nlp-around-obstacles)
 _LIMITED_MEMORY = {"ipopt.hessian_approximation": "limited-memory"}
 
-#: the bspline-ga options that ``init="ga"`` hands its inner GA (GA option -> NLP option); the
-#: inner GA's other options are bspline-ga's defaults
 #: the numbers of :class:`BsplineNlpOptions` and their (low, high), inclusive (None: unbounded)
 NLP_RANGES = {
     # the NLP has segments x samples x dof rows per limit and side: 96,000 at 1,000 segments, 16 samples
-    # and 6 joints, where each IPOPT iteration factorises a matrix of that size
+    # and 6 joints, each IPOPT iteration factorising a sparse system of about that size
     "segments": (4, 1000),
     "samples": (2, 1024),  # rows per segment, as segments
     "torque_samples": (2, 1024),  # each a CasADi inverse-dynamics evaluation per segment and iteration
@@ -117,6 +115,8 @@ NLP_RANGES = {
     "collision_samples": (1, MAX_COLLISION_SAMPLES),
     "clearance_m": (0, MAX_CLEARANCE_M),
 }
+#: the bspline-ga options that ``init="ga"`` hands its inner GA (GA option -> NLP option); the
+#: inner GA's other options are bspline-ga's defaults
 INNER_GA_OPTIONS = {"population": "ga_population", "generations": "ga_generations", "per_joint": "per_joint",
                     "margin": "margin"}
 

@@ -64,7 +64,7 @@ _MIN_GUESS_DURATION = 1e-3
 KTO_RANGES = {
     "order": (None, 16),  # a degree-15 B-spline: far past any jerk-limited use, and its basis ill-conditioned
     # the program's variables and its velocity, acceleration and jerk constraints grow as control
-    # points x joints: 1,000 is 50 times the default, where every solve takes far beyond a sweep's budget
+    # points x joints: 1,000 is 50 times the default
     "control_points": (None, 1000),
     "effort_samples": (None, 10_000),  # one inverse-dynamics constraint (and its gradient) per sample
     "collision_samples": (None, MAX_COLLISION_SAMPLES),
