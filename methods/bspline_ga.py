@@ -375,7 +375,8 @@ SEARCH_RANGES = {
     "collision_samples": (1, MAX_COLLISION_SAMPLES),
     "clearance_m": (0, MAX_CLEARANCE_M),
     # penalty weights of eqs. (15)-(16): a billion per unit of shortfall already dwarfs any duration
-    **{name: (None, 1e9) for name in ("K", "K_t", "K_V", "K_A", "K_J", "K_C")},
+    **{name: (None, 1e9) for name in ("K", "K_t", "K_V", "K_A", "K_J")},
+    "K_C": (0, 1e9),  # the collision penalty only ever adds
 }
 
 
@@ -388,27 +389,17 @@ def check_search_options(options: BSplineSearchOptions) -> None:
                          f"fitness evaluations, got {options.population:,} x {options.generations:,}")
     if not 0 <= options.margin < 1:
         raise ValueError(f"margin must be in [0, 1), got {options.margin}")
-    if not 0 < low <= high:
-        raise ValueError(f"time_range must satisfy 0 < low <= high, got {options.time_range}")
     if not TIME_RANGE_BOUNDS[0] <= low <= high <= TIME_RANGE_BOUNDS[1]:
         raise ValueError(f"option 'time_range': expected {TIME_RANGE_BOUNDS[0]:g} <= low <= high <= "
                          f"{TIME_RANGE_BOUNDS[1]:g} (units of D*/7), got {list(options.time_range)}")
-    if getattr(options, "shape_range", 1.0) <= 0:
-        raise ValueError(f"shape_range must be positive, got {options.shape_range}")
-    deviation = getattr(options, "joint_deviation", None)
-    if deviation is not None and not deviation > 0:
-        raise ValueError(f"joint_deviation must be positive (or none), got {deviation}")
-    for name in ("shape_range", "joint_deviation"):
-        if (getattr(options, name, None) or 0) > MAX_RATIO:
-            raise ValueError(f"option {name!r}: expected {name} <= {MAX_RATIO:g}, got {getattr(options, name):g}")
+    for name in ("shape_range", "joint_deviation"):  # joint_deviation None: no path per joint
+        value = getattr(options, name, None)
+        if value is not None and not 0 < value <= MAX_RATIO:
+            raise ValueError(f"option {name!r}: expected 0 < {name} <= {MAX_RATIO:g}, got {value:g}")
     ratios = getattr(options, "ratio_range", (0.0, 1.0))
     if not -MAX_RATIO <= ratios[0] <= ratios[1] <= MAX_RATIO:
         raise ValueError(f"option 'ratio_range': expected {-MAX_RATIO:g} <= low <= high <= {MAX_RATIO:g}, "
                          f"got {list(ratios)}")
-    if options.collision_samples < 1 or not options.clearance_m >= 0 or not options.K_C >= 0:
-        raise ValueError(f"collision_samples must be >= 1, clearance_m and K_C >= 0, got {options.collision_samples}, "
-                         f"{options.clearance_m}, {options.K_C}")
-
 
 class BSplineGAPlanner:
     """Time-optimal trajectory by the paper's GA over the clamped 7-segment B-spline (``bspline-ga``)."""

@@ -195,7 +195,6 @@ class _Solvers:
         self._buffer, self._evaluate = constraints.buffer()
         self._rows = (np.zeros(constraints.size1_out(0)), np.zeros(constraints.size1_out(1)))
         self._tolerance, self._max_iter = tolerance, max_iter
-        self._torque = dynamics is not None
         self._built: dict[tuple[str, str], IpoptSolver | SqpSolver] = {}
         self.build_time_s = time.perf_counter() - start
 
