@@ -20,6 +20,7 @@ banded. Why and what it changed: ``docs/methods.md#bspline-nlp``.
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass, field
 from typing import Callable
 
@@ -318,8 +319,10 @@ class Formulation:
         path = casadi.SX(0, 1) if self.shape.fixed_path else casadi.vec(self.variables.ratios)
         return casadi.vertcat(step, path), f, g
 
+    @functools.cached_property
     def _common_time_map(self) -> np.ndarray:
-        """(m,) int: per row of g, the row of g that imposes it in phase 1, or -1 (implied)."""
+        """(m,) int: per row of g, the row of g that imposes it in phase 1, or -1 (implied); built
+        once per formulation (every plan of its shape asks for it)."""
         stands, start = [], 0
         for block in self.blocks:
             count = block.rows.shape[0]
@@ -331,13 +334,13 @@ class Formulation:
     def common_time_rows(self) -> np.ndarray:
         """The rows of g (indices, ascending) that phase 1 needs: where every increment is equal the
         others repeat or are implied by them (:attr:`ConstraintBlock.common_time_rows`)."""
-        stands = self._common_time_map()
+        stands = self._common_time_map
         return np.flatnonzero(stands == np.arange(len(stands)))
 
     def common_time_multipliers(self, lam: np.ndarray) -> np.ndarray:
         """Multipliers of every row of g from those of phase 1's reduced rows ``lam`` (kept,): each
         shared equally among the identical rows it stands for, 0 on implied rows."""
-        stands = self._common_time_map()
+        stands = self._common_time_map
         kept = self.common_time_rows()
         position = np.full(len(stands), -1)
         position[kept] = np.arange(len(kept))

@@ -81,7 +81,7 @@ def test_phase_one_keeps_the_rows_that_impose_every_other(paper_problem, per_joi
     x[:shape.increments] = 0.4  # every increment equal: t(u) linear
     g = np.asarray(casadi.Function("g", [form.x, form.p], [form.g])(x, form.parameters(paper_problem))).ravel()
     kept = form.common_time_rows()
-    stands = form._common_time_map()
+    stands = form._common_time_map
     velocity = shape.segments * (shape.samples - 2) + shape.segments - 1  # interior samples, knots once
     knots, columns = shape.segments - 1, shape.ratio_columns  # acceleration: the knots; jerk: 1 a segment
     assert len(kept) == (velocity + knots + shape.segments) * columns + shape.free * paper_problem.dof
