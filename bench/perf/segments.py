@@ -1,7 +1,8 @@
 """``trajbench perf --scaling segments``: planning time and iterations against the segment count.
 
 On the paper's task, ``bspline-nlp`` with each solver ("sqp", "ipopt") and ``drake-kto`` with
-the same number of B-spline control points (segments + 3) are planned at every count of
+the same number of B-spline control points (segments + 3), on its default graded knots and on
+KTO's uniform ones (its first default, the faster one per call), are planned at every count of
 :data:`SEGMENT_COUNTS`, the configurations taking turns call by call (so that the machine's
 load falls on all of them alike), after ``warmup`` untimed calls each (one-time builds). Per
 configuration: the median, min and max wall time of ``plan``, the median of the method's own
@@ -29,6 +30,7 @@ CONFIGS = (
     ("bspline-nlp sqp", "bspline-nlp", lambda segments: {"segments": segments, "solver": "sqp"}),
     ("bspline-nlp ipopt", "bspline-nlp", lambda segments: {"segments": segments, "solver": "ipopt"}),
     ("drake-kto", "drake-kto", lambda segments: {"control_points": segments + 3}),
+    ("drake-kto uniform", "drake-kto", lambda segments: {"control_points": segments + 3, "knots": "uniform"}),
 )
 
 
@@ -95,5 +97,6 @@ def format_segment_scaling(result: dict) -> str:
         f"(1, 5, 15 min) before -> after: {load}", "",
         md.table(["segments", "control points", *(f"{label}: time (iterations)" for label in labels)], rows,
                  "rr" + "r" * len(labels)),
-        "", "drake-kto has as many control points as the NLP's B-spline (segments + 3); Drake reports no "
-            "iteration count. A failed call is counted, not timed."])
+        "", "drake-kto has as many control points as the NLP's B-spline (segments + 3), on its default "
+            "graded knots or (drake-kto uniform) on uniform ones; Drake reports no iteration count. A failed "
+            "call is counted, not timed."])

@@ -52,7 +52,9 @@ def section(folder: Path, figures_dir: Path) -> list[str]:
             f"{result['repeats']} warm calls (after {result['warmup']} untimed, which hold the one-time CasADi "
             f"builds), the configurations taking turns; the methods' own iteration counts in brackets. "
             f"Calibration workload {md.elapsed(result['calibration_s'])}, load average {load:.2f} at the start; "
-            "`drake-kto` has as many control points as the NLP's B-spline (segments + 3) and reports no iterations.",
+            "`drake-kto` has as many control points as the NLP's B-spline (segments + 3), on its default graded "
+            "knots and, as `drake-kto uniform`, on KTO's uniform ones (faster per call, worse where a motion is "
+            "velocity-bound: docs/methods.md); it reports no iterations.",
             "", md.table(["segments", "control points", *labels], table, "rr" + "r" * len(labels)), "",
             f"![planning time vs segments]({figures_dir.name}/{path.name})", "",
             "*Figure: left, planning time (log scale) against the segment count for each solver; right, the "

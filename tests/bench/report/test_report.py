@@ -177,7 +177,8 @@ def test_segments_section_shows_the_segment_scaling_perf_file(tmp_path):
     write_rows(tmp_path, rows)
     assert f"--json {tmp_path}/{SEGMENT_PERF_FILE}" in render(tmp_path).read_text()
     result = run_segment_scaling(repeats=1, warmup=0, counts=(4, 5))
-    assert {row["label"] for row in result["rows"]} == {"bspline-nlp sqp", "bspline-nlp ipopt", "drake-kto"}
+    assert {row["label"] for row in result["rows"]} == {"bspline-nlp sqp", "bspline-nlp ipopt", "drake-kto",
+                                                            "drake-kto uniform"}
     assert all(row["failed"] == 0 and row["iterations"] for row in result["rows"] if row["method"] == "bspline-nlp")
     (tmp_path / SEGMENT_PERF_FILE).write_text(json.dumps(result))
     section = render(tmp_path).read_text().split("### Planning time vs segments")[1]
