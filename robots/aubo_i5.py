@@ -28,7 +28,9 @@ DH = DHTable(
     theta_offset=np.array([0.0, 90.0, 0.0, -90.0, 0.0, 0.0]) * _DEG,
 )
 
-#: Paper Table 2 (deg-based there), the +-175 deg range of the standard arm, AUBO's effort limits.
+#: Paper Table 2 (deg-based there), the +-175 deg range of the standard arm, and the effort limits
+#: of AUBO's i5 description file (URDF), 133 N m for joints 1-3 and 13.5 N m for 4-6, as the
+#: project's robot facts record them (shared/robots/aubo_i5.md, "The real robot").
 LIMITS = Limits(
     position_lower=np.full(6, -175.0 * _DEG),
     position_upper=np.full(6, 175.0 * _DEG),

@@ -42,7 +42,7 @@ FAILURE_GROUPS = 30
 _HOW_TO_READ = """\
 How to read this:
 - **gap** = duration / certified bound − 1; the bound (the slowest joint's own jerk-limited optimum, computed by Ruckig) is a duration no motion can beat, so a gap is ≥ 0 for every feasible run.
-- **feasible** = passed the independent judge (velocity, acceleration, jerk, rest at both ends, consistent derivatives, joint range); status `ok` means feasible.
+- **feasible** = passed the independent judge (velocity, acceleration, jerk, rest at both ends, consistent derivatives, joint range, and where a task has them its torque limits and obstacles); status `ok` means feasible.
 - **95 % CI** = the 95 % bootstrap interval of a median: 2000 resamples that draw the tasks and, independently, the seeds with replacement (a seed draws the same random numbers on every task, so the runs of one seed are no more independent than those of one task); fixed seed, so the same results give the same interval; none when there are fewer than 6 tasks and fewer than 6 seeds. A rate such as `20/20 (83.9–100.0 %)` carries its 95 % Wilson interval over runs. Why these: `docs/report.md` of trajbench.
 - Every duration, ratio and verdict is the judge's, computed from the trajectory; planning times are the wall time of `plan`, measured by the harness (not the method's own claim). Figures show angles in degrees; everything else is SI (rad, s)."""
 
