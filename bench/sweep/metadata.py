@@ -16,6 +16,9 @@ PACKAGES = ("casadi", "drake", "toppra", "ruckig", "numpy", "example-robot-data"
 
 _REPOSITORY = Path(__file__).resolve().parents[2]
 
+#: the repository's folder of results (committed reports), whose changes are not code changes
+RESULTS_FOLDER = "reports"
+
 
 def sweep_metadata(suite, seeds: int, lower_bounds: dict[str, float], command: str, **extra) -> dict:
     """The metadata of one sweep.
@@ -32,9 +35,10 @@ def sweep_metadata(suite, seeds: int, lower_bounds: dict[str, float], command: s
     -------
     dict with suite, robot (the suite's), robots (every task's, in order), tasks, methods, seeds,
     trajbench_version, git_commit, git_dirty, packages, cpu, python, date, command, lower_bounds
-    and ``extra``
+    and ``extra``; ``git_dirty`` counts changes to the code, not to ``reports/`` (a sweep that
+    regenerates a committed report changes those files itself)
     """
-    commit, dirty = git_state()
+    commit, dirty = git_state(ignore=(RESULTS_FOLDER,))
     return {
         "suite": suite.name,
         "robot": suite.robot,

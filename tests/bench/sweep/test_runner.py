@@ -14,7 +14,7 @@ import pytest
 from bench.errors import InputError
 from bench.sweep.jobs import reproducible
 from bench.sweep.lock import FolderLock
-from bench.sweep.metadata import PACKAGES, merge
+from bench.sweep.metadata import PACKAGES, git_state, merge
 from bench.sweep.progress import Progress
 from bench.sweep.runner import run_sweep
 from bench.sweep.store import FIELDS, STORE_FILE
@@ -92,6 +92,7 @@ def test_a_sweep_records_every_run_with_its_status(tmp_path):
     assert set(metadata["packages"]) == set(PACKAGES) and metadata["packages"]["ruckig"]
     for key in ("trajbench_version", "git_commit", "cpu", "python", "date"):
         assert key in metadata
+    assert (metadata["git_commit"], metadata["git_dirty"]) == git_state(ignore=("reports",))  # results are not code
     with sqlite3.connect(tmp_path / STORE_FILE) as db:
         assert json.loads(db.execute("SELECT metadata FROM sweeps").fetchone()[0])["suite"] == "t"
 
