@@ -21,7 +21,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from methods import bspline_ga
-from methods.bspline_ga import MAX_EVALUATIONS, MAX_POPULATION, BSplineGAOptions
+from methods.ga_options import MAX_EVALUATIONS, MAX_POPULATION, BSplineGAOptions
 from methods.options import check_ranges
 from methods.plan import Plan
 from methods.problem import Problem
@@ -30,7 +30,7 @@ from methods.problem import Problem
 @dataclass(frozen=True)
 class FamilyOptions:
     """The budget (``evaluations``, fitness evaluations, bspline-ga's 10,000 by default), and the
-    searched family and its fitness as :class:`methods.bspline_ga.BSplineGAOptions` gives them (same
+    searched family and its fitness as :class:`methods.ga_options.BSplineGAOptions` gives them (same
     defaults): ``time_range``, ``derived_band``, ``shape_range``, ``per_joint``, ``samples``, ``margin``."""
 
     evaluations: int = 10_000
@@ -44,7 +44,7 @@ class FamilyOptions:
     def family_planner(self) -> bspline_ga.BSplineGAPlanner:
         """bspline-ga with these options: its ``search_space`` is what the optimiser searches
         (and its constructor checks them); ``evaluations`` and ``population`` checked against
-        bspline-ga's bounds of its budget and population (:data:`methods.bspline_ga.MAX_EVALUATIONS`)."""
+        bspline-ga's bounds of its budget and population (:data:`methods.ga_options.MAX_EVALUATIONS`)."""
         check_ranges(self, {"evaluations": (None, MAX_EVALUATIONS), "population": (None, MAX_POPULATION)})
         return bspline_ga.BSplineGAPlanner(**{field.name: getattr(self, field.name)
                                               for field in dataclasses.fields(FamilyOptions)
@@ -93,7 +93,7 @@ class BestSoFar:
         Parameters
         ----------
         values : (pop, genes) decoded genes
-        evaluation : their :class:`methods.bspline_ga.Evaluation`
+        evaluation : their :class:`methods.ga_fitness.Evaluation`
 
         Returns
         -------

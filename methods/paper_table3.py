@@ -3,7 +3,7 @@
 Table 3 lists the 8 path points V1..V8 (rad, rounded to 0.01) and their times (s) of the
 paper's best result (3.7341 s, Table 4, exp. 1). The trajectory is rebuilt exactly as
 ``bspline-ga-paper`` builds its individuals: eq. (9) interpolates the path points and the path
-times into 10 control points each (reading of eq. (9): :class:`methods.bspline_ga.PathPointLayout`),
+times into 10 control points each (reading of eq. (9): :class:`methods.ga_layouts.PathPointLayout`),
 joint by joint. V1 and V8 are the rounded start and goal: the problem's exact q_start and
 q_goal replace them, the interior points are the published ones. The result is judged like any
 method; it exists only for the paper's task, so another problem gets a FAILED plan.
@@ -17,7 +17,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from methods.bspline import ParametricBSplineTrajectory
-from methods.bspline_ga import interpolate_path_points
+from methods.ga_layouts import interpolate_path_points
 from methods.options import build_options
 from methods.plan import Plan, PlanStatus
 from methods.problem import Problem

@@ -8,15 +8,15 @@ import dataclasses
 from dataclasses import dataclass
 
 from bench.sweep.results_file import ResultSet
-from methods import bspline_ga
+from methods import ga_layouts, ga_options
 from methods.bspline_cmaes import BSplineCmaesOptions
 from methods.bspline_de import BSplineDeOptions
 from methods.bspline_nlp import INNER_GA_OPTIONS, BsplineNlpOptions
 
 #: the options classes (with the defaults) of the methods that are paired
-_OPTIONS = {"bspline-ga": bspline_ga.BSplineGAOptions, "bspline-nlp": BsplineNlpOptions,
+_OPTIONS = {"bspline-ga": ga_options.BSplineGAOptions, "bspline-nlp": BsplineNlpOptions,
             "bspline-cmaes": BSplineCmaesOptions, "bspline-de": BSplineDeOptions,
-            "bspline-uniform": bspline_ga.BSplineSearchOptions, "bspline-random": bspline_ga.BSplineRandomOptions}
+            "bspline-uniform": ga_options.BSplineSearchOptions, "bspline-random": ga_options.BSplineRandomOptions}
 
 #: the methods that search a whole family of the clamped parametric B-spline (its segment count,
 #: and one path for all joints or one per joint)
@@ -34,7 +34,7 @@ def option(results: ResultSet, label: str, key: str):
     if key in options:
         return options[key]
     if name in OPTIMISERS + SUBFAMILY and name != "bspline-nlp" and key == "segments":
-        return bspline_ga.SEGMENTS
+        return ga_layouts.SEGMENTS
     defaults = _OPTIONS.get(name)
     fields = {f.name: f.default for f in dataclasses.fields(defaults)} if defaults else {}
     return fields.get(key)
@@ -60,7 +60,7 @@ def nlp_partner(results: ResultSet, ga: str, init: str) -> str | None:
 def is_inner_ga(results: ResultSet, ga: str, nlp: str) -> bool:
     """Whether the GA config ``ga`` runs exactly the GA that the ``init="ga"`` NLP config ``nlp``
     starts from: the options the NLP hands over equal, every other GA option at its default."""
-    for field in dataclasses.fields(bspline_ga.BSplineGAOptions):
+    for field in dataclasses.fields(ga_options.BSplineGAOptions):
         handed = INNER_GA_OPTIONS.get(field.name)
         inner = option(results, nlp, handed) if handed else field.default
         if _comparable(option(results, ga, field.name)) != _comparable(inner):

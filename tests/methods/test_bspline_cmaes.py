@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from bench import judge, lower_bound
-from methods import REGISTRY, bspline_ga
+from methods import REGISTRY, bspline_ga, ga_layouts
 from methods.bspline_cmaes import BSplineCmaesPlanner, ask, reflect
 
 SMALL = {"evaluations": 600, "population": 12}
@@ -40,7 +40,7 @@ def _third_differences(interior_ratios) -> np.ndarray:
     """The shape genes of shared interior ratios (4, 1): their third differences of segments 1, 2, 4, 5."""
     R = np.concatenate([np.zeros(3), np.ravel(interior_ratios), np.ones(3)])
     third = R[3:] - 3 * R[2:-1] + 3 * R[1:-2] - R[:-3]
-    return third[list(bspline_ga.SHAPE_SEGMENTS)]
+    return third[list(ga_layouts.SHAPE_SEGMENTS)]
 
 
 def test_a_fixed_seed_gives_the_same_result(paper_problem):

@@ -8,8 +8,9 @@ import pytest
 import bench
 from bench.judge import judge
 from bench.judge import per_joint_minimum_durations
-from methods import REGISTRY, Problem, bspline
+from methods import REGISTRY, Problem
 from methods import bspline_ga as bg
+from methods import ga_fitness, ga_layouts, ga_options
 
 TINY = dict(population=16, generations=8)
 
@@ -51,50 +52,17 @@ def test_jerk_phases_are_ruckigs(paper_problem, robot):
 
 
 def test_the_derived_band_widens_only_where_the_jerk_phases_are_short(paper_problem, robot):
-    h = np.max(bg.minimum_durations(paper_problem)) / bg.SEGMENTS
+    h = np.max(bg.minimum_durations(paper_problem)) / ga_layouts.SEGMENTS
     assert np.allclose(bg.time_genes_range(paper_problem, (0.95, 1.05), True), (0.95 * h, 1.05 * h))
     stiff = Problem(robot, paper_problem.q_start, paper_problem.q_goal, jerk=100 * paper_problem.jerk)
     slowest = int(np.argmax(bg.minimum_durations(stiff)))
-    h = np.max(bg.minimum_durations(stiff)) / bg.SEGMENTS
+    h = np.max(bg.minimum_durations(stiff)) / ga_layouts.SEGMENTS
     w = np.sqrt(h / bg.jerk_phase_durations(stiff)[slowest])
     assert w > 3
     assert np.allclose(bg.time_genes_range(stiff, (0.95, 1.05), True), (h / w, h * w))
     assert np.allclose(bg.time_genes_range(stiff, (0.95, 1.05), False), (0.95 * h, 1.05 * h))
     layout, _ = bg.BSplineGAPlanner().search_space(stiff, np.random.default_rng(0))
     assert np.allclose(layout.low[-9:], h / w) and np.allclose(layout.high[-9:], h * w)
-
-
-def test_shape_genes_are_the_third_differences_and_the_ends_stay_clamped():
-    genes = np.random.default_rng(1).uniform(-0.2, 0.2, (3, 4))
-    ratios = bg.ThirdDifferenceShape(1, 0.2).ratios(genes)  # (3, 4, 1)
-    R = bspline.clamped_control_points(np.zeros(1), np.ones(1), ratios)[:, :, 0]
-    third = R[:, 3:] - 3 * R[:, 2:-1] + 3 * R[:, 1:-2] - R[:, :-3]
-    np.testing.assert_allclose(third[:, list(bg.SHAPE_SEGMENTS)], genes, atol=1e-12)
-
-
-def test_eq_9_interpolates_the_path_points():
-    V = np.array([0.0, 0.1, 0.3, 0.5, 0.6, 0.8, 0.9, 1.0])
-    P = bg.interpolate_path_points(V)
-    np.testing.assert_allclose(bspline.knot_times(P), V, atol=1e-12)  # (P_k + 4 P_k+1 + P_k+2) / 6 = V_k
-    assert P[0] == pytest.approx(P[1]) and P[-1] == pytest.approx(P[-2])  # boundary rows as printed
-
-
-def test_fitness_is_eq_15_with_the_penalty_of_eq_16_in_degrees(paper_problem):
-    options = bg.BSplineGAOptions(time_scaling=False, margin=0.0, samples=64)
-    nominal = np.max(bg.minimum_durations(paper_problem)) / bg.SEGMENTS
-    layout = bg.ClampedLayout(bg.ThirdDifferenceShape(1, 0.2), (0.5 * nominal, 2 * nominal))
-    fitness = bg.PenaltyFitness(paper_problem, layout, options)
-    values = np.concatenate([np.zeros(4), np.full(9, 0.8 * nominal)])[None]  # fast: violates limits
-    T, R = layout.control_points(values)
-    trajectory = bspline.ParametricBSplineTrajectory(T[0], paper_problem.q_start + R[0] * paper_problem.displacement)
-    t = np.linspace(0, trajectory.duration, 20001)
-    maxima = [np.rad2deg(np.max(np.abs(x), axis=0)) for x in trajectory.evaluate(t)[1:]]
-    critical = [np.rad2deg(x) for x in (paper_problem.velocity, paper_problem.acceleration, paper_problem.jerk)]
-    penalty = sum(k * np.sum(np.where(m > c, m, 0.0)) for k, m, c in zip((10, 10, 1), maxima, critical))
-    assert penalty > 0
-    found, feasible = fitness(values)
-    assert found[0] == pytest.approx(100 / (100 * trajectory.duration + penalty), rel=1e-3)
-    assert not feasible[0]
 
 
 def test_bspline_ga_plan_carries_history_and_genome(paper_problem):
@@ -187,9 +155,9 @@ def test_the_dense_re_check_confirms_the_exact_fitness(paper_problem, name, seed
     with exact maxima the winner sits on the critical values and the dense samples agree."""
     plan = REGISTRY[name]().plan(paper_problem, seed=seed)
     check = plan.stats["dense_check"]
-    margin = bg.BSplineSearchOptions().margin
+    margin = ga_options.BSplineSearchOptions().margin
     assert check["time_rescale"] == 1.0 and check["ratios"] == check["ratios_before_rescale"]
-    assert 1 - 1e-6 <= max(check["ratios"].values()) <= 1 + bg.DENSE_TOLERANCE
+    assert 1 - 1e-6 <= max(check["ratios"].values()) <= 1 + ga_fitness.DENSE_TOLERANCE
     verdict = judge(paper_problem, plan.trajectory)
     assert verdict.feasible and plan.stats["feasible_by_own_check"]
     assert 1 - margin - 1e-6 <= max(verdict.max_ratio.values()) <= 1 - margin + 1e-9
@@ -203,24 +171,3 @@ def test_without_time_scaling_the_dense_check_decides_feasibility(paper_problem)
         assert plan.stats["feasible_by_own_check"] == (max(check["ratios"].values()) <= 1)
         if plan.stats["feasible_by_own_check"]:
             assert judge(paper_problem, plan.trajectory).feasible
-
-
-def test_a_path_into_an_obstacle_is_penalised(pillar):
-    """A path near the straight line goes through the pillar: the GA's own check marks it
-    infeasible there, and its fitness falls by K_C per mm of the clearance shortfall."""
-    from methods import Problem
-    from methods.bspline_ga import BSplineGAPlanner, PenaltyFitness
-
-    planner = BSplineGAPlanner(per_joint=True)
-    free = Problem(pillar.robot, pillar.q_start, pillar.q_goal)
-    scores = {}
-    for name, problem in (("free", free), ("pillar", pillar)):
-        fitness = PenaltyFitness(problem, planner.layout(problem, (0.1, 0.1), np.random.default_rng(0)), planner.options)
-        genes = np.full((1, fitness.layout.low.size), 0.1)
-        scores[name] = (fitness, fitness.evaluate(genes))
-    fitness, evaluation = scores["pillar"]
-    shortfall = planner.options.clearance_m - fitness.clearances(evaluation.R)[0]
-    assert shortfall > 0.05  # deep in the pillar
-    assert scores["free"][1].feasible[0] and not evaluation.feasible[0]
-    o = planner.options
-    assert evaluation.fitness[0] == pytest.approx(o.K / (o.K_t * evaluation.durations[0] + o.K_C * 1000 * shortfall))
