@@ -187,7 +187,8 @@ class DrakeKtoPlanner:
         from pydrake.math import BsplineBasis
         from pydrake.trajectories import BsplineTrajectory
 
-        from methods.bspline_nlp import BsplineNlpOptions, ompl_time_law
+        from methods.nlp_options import BsplineNlpOptions
+        from methods.nlp_time_law import ompl_time_law
 
         decoupled = ompl_time_law(problem, seed, self.ompl, BsplineNlpOptions(segments=20, samples=8))
         if isinstance(decoupled, str):

@@ -3,7 +3,7 @@
 OMPL's RRT-Connect and shortcutting give a collision-free polyline (:mod:`methods.ompl_path`),
 :mod:`methods.path_spline` the clamped B-spline of ``segments`` segments through it (twice as
 many where that would cut a corner into an obstacle), certified collision-free, and the NLP over
-the time control points only (:func:`methods.bspline_nlp.time_law`: bspline-nlp's formulation
+the time control points only (:func:`methods.nlp_time_law.time_law`: bspline-nlp's formulation
 with the path fixed) the jerk-limited time-optimal law along that path. The path never changes
 once OMPL has it; ``bspline-nlp`` with ``init = "ompl"`` starts from this solution and searches
 path and time together.
@@ -16,7 +16,8 @@ from dataclasses import dataclass, field
 from typing import Literal
 
 from methods import bspline
-from methods.bspline_nlp import BsplineNlpPlanner, ompl_time_law
+from methods.bspline_nlp import BsplineNlpPlanner
+from methods.nlp_time_law import ompl_time_law
 from methods.ompl_path import OmplOptions
 from methods.options import build_options
 from methods.plan import Plan, PlanStatus, stationary_plan

@@ -11,7 +11,7 @@ from bench.sweep.results_file import ResultSet
 from methods import ga_layouts, ga_options
 from methods.bspline_cmaes import BSplineCmaesOptions
 from methods.bspline_de import BSplineDeOptions
-from methods.bspline_nlp import INNER_GA_OPTIONS, BsplineNlpOptions
+from methods.nlp_options import INNER_GA_OPTIONS, BsplineNlpOptions
 
 #: the options classes (with the defaults) of the methods that are paired
 _OPTIONS = {"bspline-ga": ga_options.BSplineGAOptions, "bspline-nlp": BsplineNlpOptions,

@@ -12,7 +12,7 @@ import pytest
 from bench import judge
 from bench import lower_bound
 from methods import REGISTRY, PlanStatus
-from methods import bspline_nlp
+from methods import nlp_phases
 from methods.bspline_ga import BSplineGAPlanner
 from methods.bspline_nlp import BsplineNlpPlanner
 
@@ -74,7 +74,7 @@ def test_the_result_does_not_depend_on_what_ran_before(paper_problem, short_prob
 
 def test_auto_falls_back_to_ipopt_where_the_sqp_fails(paper_problem, monkeypatch):
     """With 11 segments the SQP fails (why auto stops at 10); IPOPT then solves."""
-    monkeypatch.setattr(bspline_nlp, "SQP_MAX_SEGMENTS", 11)
+    monkeypatch.setattr(nlp_phases, "SQP_MAX_SEGMENTS", 11)
     alone = BsplineNlpPlanner(segments=11, solver="sqp").plan(paper_problem)
     assert alone.status is PlanStatus.FAILED and "the SQP failed" in alone.message
     plan = BsplineNlpPlanner(segments=11).plan(paper_problem)
@@ -145,13 +145,13 @@ def panda_08():
 
 
 def test_a_solver_chosen_by_name_is_not_retried(panda_08, monkeypatch):
-    solve = bspline_nlp._Run.phase
+    solve = nlp_phases.Run.phase
 
     def phase_two_fails(run, phase, start):  # the real solve, its success taken back in phase 2
         solution, message = solve(run, phase, start)
         return (solution, "phase 2 failed (in this test)") if phase == "free_time" else (solution, message)
 
-    monkeypatch.setattr(bspline_nlp._Run, "phase", phase_two_fails)
+    monkeypatch.setattr(nlp_phases.Run, "phase", phase_two_fails)
     alone = BsplineNlpPlanner(solver="ipopt").plan(panda_08)
     assert alone.status is PlanStatus.FAILED and "free_time_retry" not in alone.stats
 
@@ -166,13 +166,13 @@ def test_a_failed_phase_two_is_retried_from_the_phase_one_optimum(panda_08):
 
 
 def test_where_the_retry_fails_too_the_phase_one_optimum_is_returned(panda_08, monkeypatch):
-    solve = bspline_nlp._Run.phase
+    solve = nlp_phases.Run.phase
 
     def retry_fails(run, phase, start):  # the real solve, its success taken back for the retry
         solution, message = solve(run, phase, start)
         return (solution, "the retry failed (in this test)") if phase == "retry" else (solution, message)
 
-    monkeypatch.setattr(bspline_nlp._Run, "phase", retry_fails)
+    monkeypatch.setattr(nlp_phases.Run, "phase", retry_fails)
     plan = BsplineNlpPlanner().plan(panda_08)
     assert plan.status is PlanStatus.OK
     assert plan.stats["free_time_fallback"] == "common_time" and plan.stats["free_time_retry"].startswith("the retry failed")

@@ -6,7 +6,8 @@ import numpy as np
 
 from bench.judge.verdict import judge
 from methods import Problem
-from methods.bspline_nlp import BsplineNlpOptions, _solvers
+from methods.nlp_options import BsplineNlpOptions
+from methods.nlp_phases import cached_solvers
 from methods.nlp_collision import CollisionSpec
 from methods.nlp_formulation import NlpShape
 from methods.polynomial import QuinticPlanner
@@ -23,7 +24,7 @@ def test_the_nlp_takes_the_torque_and_the_collision_block_together(pillar):
     options = BsplineNlpOptions(segments=4, samples=3, collision_samples=1, torque_samples=2)
     spec = CollisionSpec.of(problem, options.collision_samples, options.clearance_m)
     shape = NlpShape(problem.dof, 4, 3, False, joint_space=True, extra=(spec,))
-    solvers, _ = _solvers(shape, problem, options)
+    solvers, _ = cached_solvers(shape, problem, options)
     form = solvers.formulation
     assert [block.name for block in form.blocks] == ["kinematic limits", "joint range", "collision", "torque limits"]
     x = np.concatenate([np.full(shape.increments, 0.2), np.tile(problem.displacement, (shape.free, 1)).ravel(order="F")
