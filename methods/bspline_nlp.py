@@ -33,8 +33,8 @@ import time
 import numpy as np
 
 from methods import bspline
-from methods.bspline_ga import SEGMENTS as GA_SEGMENTS
 from methods.bspline_ga import BSplineGAPlanner
+from methods.ga_layouts import SEGMENTS as GA_SEGMENTS
 from methods.nlp_collision import CollisionSpec
 from methods.nlp_decision_vector import decision_vector, ga_parameters
 from methods.nlp_formulation import NlpShape

@@ -11,7 +11,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import Literal
 
-from methods.bspline_ga import SEARCH_RANGES
+from methods.ga_options import SEARCH_RANGES
 from methods.options import MAX_CLEARANCE_M, MAX_COLLISION_SAMPLES
 
 #: the numbers of :class:`BsplineNlpOptions` and their (low, high), inclusive (None: unbounded)
