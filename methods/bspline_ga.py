@@ -35,8 +35,6 @@ from methods.ga_fitness import PenaltyFitness
 from methods.ga_layouts import INTERIOR, SEGMENTS, ClampedLayout, FixedShape, PathPointLayout, ThirdDifferenceShape
 from methods.ga_options import (BSplineGAOptions, BSplineGAPaperOptions, BSplineRandomOptions, BSplineSearchOptions,
                                 check_search_options)
-# the bounds of bspline-ga's options, part of its API: bspline-nlp checks its inner GA's budget against them
-from methods.ga_options import SEARCH_RANGES  # noqa: F401
 from methods.options import build_options
 from methods.plan import Plan, PlanStatus, stationary_plan
 from methods.problem import Problem

@@ -5,7 +5,6 @@ test_bad_input.py; signals and crashes: test_faults.py; Dask: test_dask.py.)"""
 from __future__ import annotations
 
 import json
-import sys
 from pathlib import Path
 
 import numpy as np

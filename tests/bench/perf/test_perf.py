@@ -112,8 +112,6 @@ def test_bad_input():
 
 
 def test_perf_reports_the_harness_wall_time_not_the_method_s_claim(paper_suite_loads):
-    import sys
-    from pathlib import Path
     from harness_helpers import UnderstatingPlanner
 
     entry = measure(UnderstatingPlanner(), paper_problem(), repeats=1, warmup=0)

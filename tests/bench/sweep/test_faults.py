@@ -7,10 +7,8 @@ from __future__ import annotations
 
 import json
 import sqlite3
-import sys
 from pathlib import Path
 
-import pytest
 
 from bench.sweep.jobs import STATUSES
 from bench.report.document import render

@@ -6,7 +6,6 @@ from __future__ import annotations
 import io
 import json
 import sqlite3
-import sys
 from pathlib import Path
 
 import pytest
