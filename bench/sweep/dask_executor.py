@@ -182,6 +182,7 @@ class DaskExecutor:
             return
         threads = self._threads()
         while threads == 0 and not in_flight:
+            self._replace_lost_workers()
             try:
                 self._client.wait_for_workers(1, timeout=NO_WORKERS_TIMEOUT_S)
             except TimeoutError:
@@ -222,14 +223,24 @@ class DaskExecutor:
                 states = self._client.restart_workers(workers, timeout=RESTART_TIMEOUT_S, raise_for_error=False)
             except Exception as error:  # the rows stand; say what happened
                 states = dict.fromkeys(workers, describe(error))
+            self._replace_lost_workers()
         for future, flight in overdue:
-            outcome = _stop_outcome(states.get(holders[future]) if holders[future] else None)
+            outcome = _stop_outcome(states.get(holders[future]) if holders[future] else None,
+                                    replaced=self._cluster is not None)
             if flight.planning_time_s is None:
                 yield RunResult(flight.job.row("timeout", flight.elapsed(), message=(
                     f"no result within the time limit of {self.time_limit_s:g} s; the run was {outcome}")))
             else:
                 yield RunResult(flight.job.row("unjudged", flight.planning_time_s, message=unjudged_message(
                     flight.planning_time_s, self.judge_time_limit_s, f"the run was {outcome}")))
+
+    def _replace_lost_workers(self) -> None:
+        """On trajbench's own LocalCluster, start a worker in place of each one a restart lost
+        (a nanny restarting a worker it restarted before can close for good, dask/distributed
+        issue 7312; the cluster then drops it from its spec). A cluster at ``address`` is the
+        deployment's to heal."""
+        if self._cluster is not None:
+            self._cluster.scale(self.workers)
 
     def _threads(self) -> int:
         return sum(self._client.nthreads().values())
@@ -245,14 +256,16 @@ class DaskExecutor:
         self._log_levels = {}
 
 
-def _stop_outcome(state: str | None) -> str:
+def _stop_outcome(state: str | None, replaced: bool = False) -> str:
     """What became of a cancelled run, from ``Client.restart_workers``' state of its worker
-    (None: it had not started)."""
+    (None: it had not started); ``replaced``: a worker that could not be restarted was replaced
+    by a new one (trajbench's own LocalCluster)."""
     if state is None:
         return "cancelled before it started"
+    lost = "a new worker took its place" if replaced else "may still be computing it"
     return {"OK": "cancelled and its Dask worker restarted",
             "removed": "cancelled and its Dask worker (without a nanny) closed"}.get(
-        state, f"cancelled; its Dask worker could not be restarted ({state}) and may still be computing it")
+        state, f"cancelled; its Dask worker could not be restarted ({state}) and {lost}")
 
 
 class _Flight:

@@ -10,6 +10,7 @@ from __future__ import annotations
 import json
 import socket
 import sys
+import time
 import types
 from pathlib import Path
 
@@ -19,7 +20,8 @@ distributed = pytest.importorskip("distributed")
 import dask
 
 from bench.errors import EnvironmentFailure, InputError
-from bench.sweep.jobs import reproducible
+from bench.sweep.dask_executor import DaskExecutor, _stop_outcome
+from bench.sweep.jobs import expand, reproducible
 from bench.sweep.runner import run_sweep
 from bench.sweep.suite import parse_suite
 from bench.sweep.trajectory_file import read_npz
@@ -78,20 +80,34 @@ def test_on_dask_a_method_that_kills_its_worker_is_a_failed_row(sweeps):
     assert summary.counts["failed"] == 4 and sum(summary.counts.values()) == len(rows)  # toy-fail's too
 
 
+def _one_worker_cluster():
+    """A running 1-worker Dask cluster (a context manager); a run on a worker that dies fails at
+    once, as on trajbench's own LocalCluster."""
+    with dask.config.set({"distributed.scheduler.allowed-failures": 0}):
+        return distributed.LocalCluster(n_workers=1, threads_per_worker=1, host="127.0.0.1",
+                                        dashboard_address=None, silence_logs=50)
+
+
 @pytest.fixture(scope="module")
 def scheduler():
-    """The address (tcp://127.0.0.1:PORT) of a running 1-worker Dask cluster; a run on a
-    worker that dies fails at once, as on trajbench's own LocalCluster."""
-    with dask.config.set({"distributed.scheduler.allowed-failures": 0}):
-        cluster = distributed.LocalCluster(n_workers=1, threads_per_worker=1, host="127.0.0.1",
-                                           dashboard_address=None, silence_logs=50)
-    with cluster:
+    """The address (tcp://127.0.0.1:PORT) of a 1-worker cluster shared by the tests that never
+    restart its worker."""
+    with _one_worker_cluster() as cluster:
         yield cluster.scheduler_address
 
 
-def test_on_dask_a_run_past_the_limit_is_a_timeout_and_its_worker_is_restarted(scheduler, tmp_path):
+@pytest.fixture
+def restartable():
+    """The address of a 1-worker cluster of this test alone, for a test that restarts its worker
+    (a nanny asked to restart a worker it restarted before can close for good, dask/distributed
+    issue 7312: the shared cluster would be left without a worker)."""
+    with _one_worker_cluster() as cluster:
+        yield cluster.scheduler_address
+
+
+def test_on_dask_a_run_past_the_limit_is_a_timeout_and_its_worker_is_restarted(restartable, tmp_path):
     suite = _suite('name = "toy-sleep"\nseconds = 30.0', 'name = "ruckig"', extra="")
-    summary = run_sweep(suite, tmp_path, executor="dask", address=scheduler, time_limit_s=1.0, quiet=True,
+    summary = run_sweep(suite, tmp_path, executor="dask", address=restartable, time_limit_s=1.0, quiet=True,
                         registry=TOY_REGISTRY)
     rows = _rows(tmp_path)
     sleep = rows["table4__toy-sleep__s0"]
@@ -102,10 +118,10 @@ def test_on_dask_a_run_past_the_limit_is_a_timeout_and_its_worker_is_restarted(s
     assert dict(summary.counts) == {"timeout": 1, "ok": 1}
 
 
-def test_on_dask_judging_has_its_own_limit(scheduler, tmp_path):
+def test_on_dask_judging_has_its_own_limit(restartable, tmp_path):
     suite = _suite('name = "toy-slow-judge"\nseconds = 0.6', 'name = "toy-slow-judge"\nlabel = "slower"\nseconds = 30.0',
                    extra="")
-    summary = run_sweep(suite, tmp_path, executor="dask", address=scheduler, time_limit_s=0.5, judge_time_limit_s=3.0,
+    summary = run_sweep(suite, tmp_path, executor="dask", address=restartable, time_limit_s=0.5, judge_time_limit_s=3.0,
                         quiet=True, registry=TOY_REGISTRY)
     rows = _rows(tmp_path)
     assert rows["table4__toy-slow-judge__s0"]["status"] == "ok"  # judged in about 2 s: not a timeout
@@ -114,6 +130,23 @@ def test_on_dask_judging_has_its_own_limit(scheduler, tmp_path):
     assert "took longer than the judging limit of 3 s; the run was cancelled" in slower["message"]  # (restarting
     # its worker may time out on a loaded machine: the message says so)
     assert dict(summary.counts) == {"ok": 1, "unjudged": 1}
+
+
+def test_the_own_local_cluster_replaces_a_worker_it_lost(tmp_path):
+    """A restart that loses its worker for good (dask/distributed issue 7312), here the worker
+    removed by hand: trajbench's own LocalCluster starts a new one and the sweep goes on."""
+    suite = _suite('name = "ruckig"', 'name = "poly5"', extra="")
+    with DaskExecutor(time_limit_s=60.0, registry=TOY_REGISTRY, workers=1) as executor:
+        executor._cluster.scale(0)  # as a nanny that closed instead of restarting
+        deadline = time.monotonic() + 30
+        while executor._client.nthreads() and time.monotonic() < deadline:
+            time.sleep(0.1)
+        assert not executor._client.nthreads()
+        rows = [result.row for result in executor.run(expand(suite, 1, {"table4": 3.4853}))]
+    assert [(row["run_id"], row["status"]) for row in rows] == [("table4__ruckig__s0", "ok"),
+                                                                ("table4__poly5__s0", "ok")]
+    assert _stop_outcome("timed out", replaced=True) == ("cancelled; its Dask worker could not be restarted "
+                                                         "(timed out) and a new worker took its place")
 
 
 def test_a_killed_dask_runner_leaves_no_process_and_prints_nothing(tmp_path):
