@@ -141,9 +141,7 @@ class BsplineNlpPlanner:
             best = self._random_starts(problem, shape, solvers, seed, stats, best)
         if best is None:
             return Plan(None, time.perf_counter() - start, PlanStatus.FAILED, stats, message)
-        stats.update(solver=best.solver, status=best.status, exact_check=best.exact_check)
-        if best.torque_check is not None:
-            stats["torque_check"] = best.torque_check
+        stats.update(solver=best.solver, status=best.status, **best.checks)
         trajectory = bspline.ParametricBSplineTrajectory(best.T, best.Q)
         stats["duration_s"] = trajectory.duration
         return Plan(trajectory, time.perf_counter() - start, PlanStatus.OK, stats)

@@ -60,10 +60,11 @@ def _kept_clear(problem: Problem, decoupled: TimedSpline, T: np.ndarray, Q: np.n
         return T, Q
     for fraction in BACKTRACK:
         moved = decoupled.Q + fraction * (Q - decoupled.Q)
-        if certified_clearance(problem, moved, PATH_CLEARANCE_M).lower_bound >= PATH_CLEARANCE_M:
+        clearance = certified_clearance(problem, moved, PATH_CLEARANCE_M).lower_bound
+        if clearance >= PATH_CLEARANCE_M:
             timed = time_law(problem, moved, options)
             if not isinstance(timed, str):
-                stats.update(backtrack=fraction, path_clearance_m=certified_clearance(problem, moved, PATH_CLEARANCE_M).lower_bound)
+                stats.update(backtrack=fraction, path_clearance_m=clearance)
                 return timed.T, moved
     stats.update(backtrack=0.0, path_clearance_m=certified_clearance(problem, decoupled.Q, PATH_CLEARANCE_M).lower_bound)
     return decoupled.T, decoupled.Q

@@ -54,8 +54,14 @@ class Candidate:
         torque_check = None
         if problem.torque is not None:
             T, torque_check = onto_torque_limits(problem, T, Q)
-        return cls(T, Q, float(bspline.knot_times(T)[-1] - bspline.knot_times(T)[0]), exact_check, torque_check,
-                   solver, status)
+        knots = bspline.knot_times(T)
+        return cls(T, Q, float(knots[-1] - knots[0]), exact_check, torque_check, solver, status)
+
+    @property
+    def checks(self) -> dict:
+        """The re-checks for a plan's stats: ``exact_check``, and ``torque_check`` where there is one."""
+        return {"exact_check": self.exact_check, **({} if self.torque_check is None else
+                                                     {"torque_check": self.torque_check})}
 
 
 def onto_exact_limits(problem: Problem, T: np.ndarray, Q: np.ndarray) -> tuple[np.ndarray, dict]:

@@ -20,7 +20,7 @@ from methods.nlp_decision_vector import control_points
 from methods.nlp_formulation import NlpShape
 from methods.nlp_options import BsplineNlpOptions
 from methods.nlp_phases import Run, cached_solvers
-from methods.nlp_recheck import onto_exact_limits, onto_torque_limits
+from methods.nlp_recheck import Candidate
 from methods.ompl_path import OmplOptions, PathFailure, plan_path
 from methods.path_spline import SplineFailure, smooth_path
 from methods.problem import Problem
@@ -51,11 +51,9 @@ def time_law(problem: Problem, Q: np.ndarray, options: BsplineNlpOptions) -> Tim
     if message:
         return message
     T, _ = control_points(problem, shape, solution.x, run.path)
-    stats = {**run.finish(), "solver": solution.solver, "status": solution.status}
-    T, stats["exact_check"] = onto_exact_limits(problem, T, Q)
-    if problem.torque is not None:
-        T, stats["torque_check"] = onto_torque_limits(problem, T, Q)
-    return TimedSpline(T, Q, stats)
+    found = Candidate.measured(problem, T, Q, solution.solver, solution.status)
+    return TimedSpline(found.T, Q, {**run.finish(), "solver": solution.solver, "status": solution.status,
+                                    **found.checks})
 
 
 def ompl_time_law(problem: Problem, seed: int, ompl: OmplOptions, options: BsplineNlpOptions) -> TimedSpline | str:
