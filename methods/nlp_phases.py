@@ -33,6 +33,13 @@ from methods.problem import Problem
 #: solver (docs/methods.md: the SQP's basin depends on it, IPOPT's hardly)
 TILT = {"sqp": 0.3, "ipopt": 0.02}
 
+#: the SQP's QP solver per phase (``methods.nlp_solvers.QP_SOLVERS``). Phase 1's multipliers
+#: decide which optimum phase 2 ends in, and qpOASES's (one vertex of the degenerate multiplier
+#: set) are the ones the tilt was chosen with: with DAQP's, 13 of 81 tasks ended elsewhere (9
+#: worse). Phase 2's QPs with DAQP: the same optima on all 81 tasks, the plan 0.77 of the time at
+#: 7 segments and 0.67 at 10 (a cold qpOASES start's first QP there: 5.3 ms; docs/methods.md)
+SQP_QP_SOLVER = {"common_time": "qpoases", "free_time": "daqp"}
+
 #: the largest segment count for which ``solver="auto"`` runs the SQP first (beyond it IPOPT is
 #: faster and the SQP's cold QPs fail; docs/methods.md)
 SQP_MAX_SEGMENTS = 10
@@ -124,7 +131,7 @@ class Solvers:
         x, f, g = (form.common_time(self.reduced_phase_one(solver)) if phase == "common_time"
                    else (form.x, form.f, form.g))
         if solver == "sqp":
-            built = SqpSolver(x, form.p, f, g, self._tolerance, self._max_iter)
+            built = SqpSolver(x, form.p, f, g, self._tolerance, self._max_iter, SQP_QP_SOLVER[phase])
         else:
             warm = phase == "free_time" and not form.shape.fixed_path  # a fixed path's time law starts cold
             first = {} if form.shape.segments <= SQP_MAX_SEGMENTS else (

@@ -1,14 +1,15 @@
 """The two solvers of bspline-nlp on one CasADi problem (x, p, f, g): SQP and IPOPT.
 
-- :class:`SqpSolver`: CasADi's ``sqpmethod`` with qpOASES and the exact Hessian of the
-  Lagrangian, made positive definite by clipping its eigenvalues (``eigen-clip``).
+- :class:`SqpSolver`: CasADi's ``sqpmethod`` with the exact Hessian of the Lagrangian, made
+  positive definite by clipping its eigenvalues (``eigen-clip``), and a QP solver of
+  :data:`QP_SOLVERS`: qpOASES (primal active set) or DAQP (dual active set).
 - :class:`IpoptSolver`: IPOPT (MUMPS), optionally warm-started from given multipliers.
 
 Both are deterministic: the same start and problem data give the same result whatever was
-solved before. IPOPT keeps no state between calls. CasADi's qpOASES interface does (it
-hot-starts every QP from the last working set, across calls), so the SQP builds a fresh
-``sqpmethod`` for every solve from derivative functions built once (about 0.5 ms), keeping one
-template instance alive so that the qpOASES plugin is not unloaded and reloaded (about 7 ms).
+solved before. IPOPT keeps no state between calls. CasADi's qpOASES and DAQP interfaces do (they
+start every QP from the last working set, across calls), so the SQP builds a fresh
+``sqpmethod`` for every solve from derivative functions built once (about 0.25 ms), keeping one
+template instance alive so that the QP plugin is not unloaded and reloaded (about 7 ms).
 qpOASES prints a banner on stdout when its memory is allocated; construction runs with file
 descriptor 1 silenced. Why these choices and what they cost: ``docs/methods.md#bspline-nlp``.
 """
@@ -31,6 +32,19 @@ _SQP_CONVERGED = ("Solve_Succeeded", "Search_Direction_Becomes_Too_Small")
 
 #: the largest constraint violation an SQP result may have (rows are O(1): normalised limits, rad)
 _SQP_FEASIBILITY = 1e-8
+
+#: ``sqpmethod`` settings per QP solver. DAQP works in the dual through the inverse Hessian, so
+#: its eigenvalues are clipped at 1e-4 rather than ``sqpmethod``'s 1e-7 (at 1e-7 its QP solutions
+#: violated their rows by up to 6e-7; at 1e-4 by about 1e-9), and its tolerances are tightened;
+#: its steps then end in that noise, so a step below 1e-9 (the variables are O(1): s, ratios)
+#: ends the solve (``Search_Direction_Becomes_Too_Small``) instead of nine more iterations of it
+#: (docs/methods.md#bspline-nlp)
+QP_SOLVERS = {
+    "qpoases": {"qpsol": "qpoases", "qpsol_options": {"printLevel": "none", "error_on_fail": False}},
+    "daqp": {"qpsol": "daqp", "convexify_margin": 1e-4, "min_step_size": 1e-9,
+             "qpsol_options": {"error_on_fail": False,
+                               "daqp": {"primal_tol": 1e-12, "zero_tol": 1e-15, "pivot_tol": 1e-10}}},
+}
 
 
 @dataclass(frozen=True)
@@ -90,18 +104,19 @@ class IpoptSolver:
 
 
 class SqpSolver:
-    """CasADi ``sqpmethod`` + qpOASES, exact Hessian with eigenvalues clipped, fresh per solve.
+    """CasADi ``sqpmethod``, exact Hessian with eigenvalues clipped, fresh per solve.
 
     Parameters
     ----------
     x, p, f, g : CasADi SX decision vector, parameters, objective, constraints
     tolerance : ``tol_pr`` and ``tol_du``
     max_iter : SQP iterations
+    qp : the QP solver, a key of :data:`QP_SOLVERS`
     """
 
     name = "sqp"
 
-    def __init__(self, x, p, f, g, tolerance: float, max_iter: int):
+    def __init__(self, x, p, f, g, tolerance: float, max_iter: int, qp: str = "qpoases"):
         lam_f, lam_g = casadi.SX.sym("lam_f"), casadi.SX.sym("lam_g", g.shape[0])
         jac_fg = casadi.Function("jac_fg", [x, p], [f, casadi.gradient(f, x), g, casadi.jacobian(g, x)],
                                  ["x", "p"], ["f", "grad_f_x", "g", "jac_g_x"])
@@ -112,12 +127,15 @@ class SqpSolver:
         X, P = casadi.MX.sym("x", x.shape[0]), casadi.MX.sym("p", p.shape[0])
         F, G = self._fg(X, P)
         self._problem = {"x": X, "p": P, "f": F, "g": G}
-        self._options = {"qpsol": "qpoases", "qpsol_options": {"printLevel": "none", "error_on_fail": False},
-                         "convexify_strategy": "eigen-clip", "hessian_approximation": "exact",
+        self._options = {"convexify_strategy": "eigen-clip", "hessian_approximation": "exact",
                          "jac_fg": jac_fg, "hess_lag": hess_lag, "max_iter": max_iter,
                          "tol_pr": tolerance, "tol_du": tolerance, "error_on_fail": False,
-                         "print_header": False, "print_iteration": False, "print_status": False, "print_time": False}
-        self._template = self._fresh()  # keeps the qpOASES plugin loaded
+                         # no parametric sensitivities (lam_p): its gradient function is not built
+                         # (a third of each construction, 0.12 ms)
+                         "calc_lam_p": False, "no_nlp_grad": True,
+                         "print_header": False, "print_iteration": False, "print_status": False, "print_time": False,
+                         **QP_SOLVERS[qp]}
+        self._template = self._fresh()  # keeps the QP plugin loaded
 
     def _fresh(self) -> casadi.Function:
         with _quiet_stdout():

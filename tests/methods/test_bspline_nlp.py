@@ -60,7 +60,8 @@ def test_ten_segments_take_ipopt_few_iterations(paper_problem):
 
 @pytest.mark.parametrize("solver", ["sqp", "ipopt"])
 def test_the_result_does_not_depend_on_what_ran_before(paper_problem, short_problem, random_problem, solver):
-    """No solver memory survives a plan: qpOASES would hot-start from the last plan's working set."""
+    """No solver memory survives a plan: qpOASES (phase 1) and DAQP (phase 2) would start from the
+    last plan's working set."""
     other = random_problem(3)
     alone = BsplineNlpPlanner(solver=solver).plan(paper_problem).trajectory
     planner = BsplineNlpPlanner(solver=solver)
@@ -70,6 +71,22 @@ def test_the_result_does_not_depend_on_what_ran_before(paper_problem, short_prob
     assert after.duration == alone.duration
     np.testing.assert_array_equal(after.T, alone.T)
     np.testing.assert_array_equal(after.Q, alone.Q)
+
+
+@pytest.mark.parametrize("segments", [7, 10])
+def test_daqp_in_phase_two_ends_where_qpoases_does(paper_problem, random_problem, monkeypatch, segments):
+    """Phase 2's QPs by DAQP (its dual active set, 0.7-0.8 of the plan's time) end in the same
+    optimum as by qpOASES, from the same phase 1 (docs/methods.md: measured on 81 tasks)."""
+    problems = (paper_problem, random_problem(3))
+    daqp = [BsplineNlpPlanner(segments=segments, solver="sqp").plan(problem) for problem in problems]
+    monkeypatch.setitem(nlp_phases.SQP_QP_SOLVER, "free_time", "qpoases")
+    monkeypatch.setattr(nlp_phases, "_CACHE", {})  # the solvers built again with qpOASES in phase 2
+    qpoases = [BsplineNlpPlanner(segments=segments, solver="sqp").plan(problem) for problem in problems]
+    for with_daqp, with_qpoases in zip(daqp, qpoases):
+        assert with_daqp.status is with_qpoases.status is PlanStatus.OK
+        assert with_daqp.stats["free_time_status"] in ("Solve_Succeeded", "Search_Direction_Becomes_Too_Small")
+        assert with_daqp.trajectory.duration == pytest.approx(with_qpoases.trajectory.duration, abs=1e-8)
+        np.testing.assert_allclose(with_daqp.trajectory.Q, with_qpoases.trajectory.Q, atol=1e-6)
 
 
 def test_auto_falls_back_to_ipopt_where_the_sqp_fails(paper_problem, monkeypatch):
