@@ -6,8 +6,9 @@
 - :class:`IpoptSolver`: IPOPT (MUMPS), optionally warm-started from given multipliers.
 
 Both are deterministic: the same start and problem data give the same result whatever was
-solved before. IPOPT keeps no state between calls. CasADi's qpOASES and DAQP interfaces do (they
-start every QP from the last working set, across calls), so the SQP builds a fresh
+solved before. IPOPT keeps no state between calls. CasADi's qpOASES and DAQP interfaces do
+(qpOASES hot-starts every QP from the last working set, across calls; one DAQP object reused
+across plans gave other results after its QPs had failed), so the SQP builds a fresh
 ``sqpmethod`` for every solve from derivative functions built once (about 0.25 ms), keeping one
 template instance alive so that the QP plugin is not unloaded and reloaded (about 7 ms).
 qpOASES prints a banner on stdout when its memory is allocated; construction runs with file
@@ -26,12 +27,19 @@ from dataclasses import dataclass
 import casadi
 import numpy as np
 
-#: SQP statuses that end at a KKT point: converged, or no QP step left (the QP's optimality
-#: conditions with a zero step are the NLP's first-order conditions, whatever the Hessian)
+#: SQP statuses that may end at a KKT point: converged, or no QP step left (a solved QP's
+#: optimality conditions with a zero step are the NLP's first-order conditions, whatever the
+#: Hessian; the gradient of the Lagrangian tells them from a failed QP's, :data:`_SQP_STATIONARITY`)
 _SQP_CONVERGED = ("Solve_Succeeded", "Search_Direction_Becomes_Too_Small")
 
 #: the largest constraint violation an SQP result may have (rows are O(1): normalised limits, rad)
 _SQP_FEASIBILITY = 1e-8
+
+#: the largest gradient of the Lagrangian (max norm; the objective is in s) an SQP result that
+#: ended on a short step may have: a QP that fails returns no step, which ``sqpmethod`` reports as
+#: a short one. Measured on 81 tasks at 7 and 10 segments: at most 2.7e-5 where the step was short
+#: at an optimum, 0.69 to 2.3 where it was short because DAQP's QP failed (docs/methods.md)
+_SQP_STATIONARITY = 1e-3
 
 #: ``sqpmethod`` settings per QP solver. DAQP works in the dual through the inverse Hessian, so
 #: its eigenvalues are clipped at 1e-4 rather than ``sqpmethod``'s 1e-7 (at 1e-7 its QP solutions
@@ -124,6 +132,9 @@ class SqpSolver:
                                    [casadi.hessian(lam_f * f + casadi.dot(lam_g, g), x)[0]],
                                    ["x", "p", "lam_f", "lam_g"], ["hess_gamma_x_x"])
         self._fg = casadi.Function("bspline_nlp_fg", [x, p], [f, g])
+        # the gradient of the Lagrangian without the bounds' multipliers: grad f + J^T lam_g
+        self._lagrangian_gradient = casadi.Function("bspline_nlp_grad_lag", [x, p, lam_g],
+                                                    [casadi.gradient(f, x) + casadi.jtimes(g, x, lam_g, True)])
         X, P = casadi.MX.sym("x", x.shape[0]), casadi.MX.sym("p", p.shape[0])
         F, G = self._fg(X, P)
         self._problem = {"x": X, "p": P, "f": F, "g": G}
@@ -151,11 +162,16 @@ class SqpSolver:
             status, iterations = stats["return_status"], int(stats["iter_count"])
         except RuntimeError:  # CasADi cannot name some failures (an unset status string)
             status, iterations = "Unknown_Failure", 0
-        x, g = _flat(result["x"]), _flat(result["g"])
+        x, g, lam_g, lam_x = (_flat(result[key]) for key in ("x", "g", "lam_g", "lam_x"))
         violation = np.max(np.maximum(np.maximum(g - bounds["ubg"], bounds["lbg"] - g), 0.0), initial=0.0)
         success = status in _SQP_CONVERGED and bool(np.all(np.isfinite(x)) and violation <= _SQP_FEASIBILITY)
-        return Solution(x, _flat(result["lam_g"]), _flat(result["lam_x"]), self.name, status, iterations,
-                        success, time.perf_counter() - start)
+        if success and status != "Solve_Succeeded":  # a short step: at a KKT point, or a failed QP?
+            success = self._stationarity(x, p, lam_g, lam_x) <= _SQP_STATIONARITY
+        return Solution(x, lam_g, lam_x, self.name, status, iterations, success, time.perf_counter() - start)
+
+    def _stationarity(self, x, p, lam_g, lam_x) -> float:
+        """The max norm of the Lagrangian's gradient at (x, p) with these multipliers."""
+        return float(np.max(np.abs(_flat(self._lagrangian_gradient(x, p, lam_g)) + lam_x), initial=0.0))
 
 
 @functools.lru_cache(maxsize=1)

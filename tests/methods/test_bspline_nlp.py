@@ -3,6 +3,7 @@ deterministic whatever ran before, never worse than the GA."""
 
 from __future__ import annotations
 
+import copy
 import json
 from pathlib import Path
 
@@ -12,7 +13,7 @@ import pytest
 from bench import judge
 from bench import lower_bound
 from methods import REGISTRY, PlanStatus
-from methods import nlp_phases
+from methods import nlp_phases, nlp_solvers
 from methods.bspline_ga import BSplineGAPlanner
 from methods.bspline_nlp import BsplineNlpPlanner
 
@@ -87,6 +88,23 @@ def test_daqp_in_phase_two_ends_where_qpoases_does(paper_problem, random_problem
         assert with_daqp.stats["free_time_status"] in ("Solve_Succeeded", "Search_Direction_Becomes_Too_Small")
         assert with_daqp.trajectory.duration == pytest.approx(with_qpoases.trajectory.duration, abs=1e-8)
         np.testing.assert_allclose(with_daqp.trajectory.Q, with_qpoases.trajectory.Q, atol=1e-6)
+
+
+def test_a_short_step_from_failed_qps_is_no_convergence(paper_problem, monkeypatch):
+    """A QP that fails returns no step, which ``sqpmethod`` reports as a short one: with DAQP held
+    to 2 iterations per QP phase 2 stops at once at its start (4.84 s, where the optimum is 3.56 s),
+    and the gradient of the Lagrangian there says it is no KKT point; ``auto`` then runs IPOPT."""
+    crippled = copy.deepcopy(nlp_solvers.QP_SOLVERS["daqp"])
+    crippled["qpsol_options"]["daqp"]["iter_limit"] = 2
+    monkeypatch.setitem(nlp_solvers.QP_SOLVERS, "daqp", crippled)
+    monkeypatch.setattr(nlp_phases, "_CACHE", {})
+    alone = BsplineNlpPlanner(solver="sqp").plan(paper_problem)
+    assert alone.status is PlanStatus.FAILED
+    assert alone.message == "the SQP failed in the free time phase: Search_Direction_Becomes_Too_Small"
+    plan = BsplineNlpPlanner().plan(paper_problem)
+    assert plan.status is PlanStatus.OK and plan.stats["solver"] == "ipopt"
+    assert plan.stats["free_time_sqp_status"] == "Search_Direction_Becomes_Too_Small"
+    assert judge(paper_problem, plan.trajectory).duration_s == pytest.approx(PAPER_OPTIMUM, abs=1e-4)
 
 
 def test_auto_falls_back_to_ipopt_where_the_sqp_fails(paper_problem, monkeypatch):
