@@ -15,7 +15,6 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from methods import bspline
 from methods.nlp_decision_vector import control_points
 from methods.nlp_formulation import NlpShape
 from methods.nlp_options import BsplineNlpOptions
@@ -28,10 +27,12 @@ from methods.problem import Problem
 
 @dataclass(frozen=True)
 class TimedSpline:
-    """A B-spline path and its time law: T (n,) s, Q (n, dof) rad, and what made them."""
+    """A B-spline path and its time law: T (n,) s, Q (n, dof) rad, its duration (s), and what
+    made them."""
 
     T: np.ndarray
     Q: np.ndarray
+    duration: float
     stats: dict
 
 
@@ -52,8 +53,8 @@ def time_law(problem: Problem, Q: np.ndarray, options: BsplineNlpOptions) -> Tim
         return message
     T, _ = control_points(problem, shape, solution.x, run.path)
     found = Candidate.measured(problem, T, Q, solution.solver, solution.status)
-    return TimedSpline(found.T, Q, {**run.finish(), "solver": solution.solver, "status": solution.status,
-                                    **found.checks})
+    return TimedSpline(found.T, Q, found.duration, {**run.finish(), "solver": solution.solver,
+                                                    "status": solution.status, **found.checks})
 
 
 def ompl_time_law(problem: Problem, seed: int, ompl: OmplOptions, options: BsplineNlpOptions) -> TimedSpline | str:
@@ -71,5 +72,5 @@ def ompl_time_law(problem: Problem, seed: int, ompl: OmplOptions, options: Bspli
         return f"the time law of the OMPL path failed: {timed}"
     stats = {**path.stats, "spline_time_s": path_time - path.stats["path_time_s"], "segments": spline.segments,
              "path_clearance_m": None if spline.clearance is None else spline.clearance.lower_bound,
-             "time_law": timed.stats, "duration_s": float(bspline.knot_times(timed.T)[-1] - bspline.knot_times(timed.T)[0])}
-    return TimedSpline(timed.T, timed.Q, stats)
+             "time_law": timed.stats, "duration_s": timed.duration}
+    return TimedSpline(timed.T, timed.Q, timed.duration, stats)
