@@ -29,7 +29,7 @@ from bench.perf.calibration import calibration_times, timed
 from bench.errors import InputError
 from bench.perf.judge_time import format_judge_timing, judge_timing
 from bench.perf.tasks import PAPER_TASK, TASK_OF, PerfTask
-from bench.sweep.metadata import RESULTS_FOLDER, cpu_description, git_state
+from bench.sweep.metadata import cpu_description, git_state
 from bench.sweep.suite import load_suite
 
 #: what a perf JSON file says it is
@@ -143,7 +143,7 @@ def run_perf(methods: list[str] | None = None, repeats: int = 10, warmup: int = 
                 figures[f"{name}@{robot}"] = {"robot": robot, "task": task_name, **entry}
     after = calibration_times(CALIBRATION_REPEATS)
     calibration = statistics.median(before + after)
-    commit, dirty = git_state(ignore=(RESULTS_FOLDER,))
+    commit, dirty = git_state()
     for entry in figures.values():
         if entry["planning_time_s"] is not None:
             entry["ratio_to_calibration"] = entry["planning_time_s"]["median"] / calibration

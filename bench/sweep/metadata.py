@@ -38,7 +38,7 @@ def sweep_metadata(suite, seeds: int, lower_bounds: dict[str, float], command: s
     and ``extra``; ``git_dirty`` counts changes to the code, not to ``reports/`` (a sweep that
     regenerates a committed report changes those files itself)
     """
-    commit, dirty = git_state(ignore=(RESULTS_FOLDER,))
+    commit, dirty = git_state()
     return {
         "suite": suite.name,
         "robot": suite.robot,
@@ -107,20 +107,15 @@ def _version(package: str) -> str | None:
         return None
 
 
-def git_state(ignore: tuple[str, ...] = ()) -> tuple[str | None, bool | None]:
-    """(HEAD commit, whether tracked files differ from it) of the source tree, or (None, None)
-    when it is not a git checkout (an installed package).
-
-    Parameters
-    ----------
-    ignore : folders of the tree whose changes do not count (e.g. ``("reports",)``: results
-        written before the code was timed do not make the code differ from the commit)
-    """
-    excludes = [f":(exclude){folder}" for folder in ignore]
+def git_state() -> tuple[str | None, bool | None]:
+    """(HEAD commit, whether tracked files outside :data:`RESULTS_FOLDER` differ from it) of the
+    source tree, or (None, None) when it is not a git checkout (an installed package): results,
+    such as a committed report a sweep regenerates, do not make the code differ from the commit."""
     try:
         commit = subprocess.run(["git", "rev-parse", "HEAD"], cwd=_REPOSITORY, capture_output=True,
                                 text=True, timeout=10, check=True).stdout.strip()
-        status = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no", "--", ".", *excludes],
+        status = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no", "--", ".",
+                                 f":(exclude){RESULTS_FOLDER}"],
                                 cwd=_REPOSITORY, capture_output=True, text=True, timeout=10, check=True).stdout
     except (OSError, subprocess.SubprocessError):
         return None, None

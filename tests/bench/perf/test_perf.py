@@ -125,7 +125,7 @@ def test_perf_records_the_commit_it_timed(paper_suite_loads):
     from bench.sweep.metadata import git_state
 
     result = run_perf(methods=["paper-table3"], repeats=1, warmup=0)
-    assert (result["git_commit"], result["git_dirty"]) == git_state(ignore=("reports",))
+    assert (result["git_commit"], result["git_dirty"]) == git_state()
     assert result["git_commit"] is None or len(result["git_commit"]) == 40
 
 

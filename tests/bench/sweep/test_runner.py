@@ -91,7 +91,7 @@ def test_a_sweep_records_every_run_with_its_status(tmp_path):
     assert set(metadata["packages"]) == set(PACKAGES) and metadata["packages"]["ruckig"]
     for key in ("trajbench_version", "git_commit", "cpu", "python", "date"):
         assert key in metadata
-    assert (metadata["git_commit"], metadata["git_dirty"]) == git_state(ignore=("reports",))  # results are not code
+    assert (metadata["git_commit"], metadata["git_dirty"]) == git_state()  # results are not code
     with sqlite3.connect(tmp_path / STORE_FILE) as db:
         assert json.loads(db.execute("SELECT metadata FROM sweeps").fetchone()[0])["suite"] == "t"
 
