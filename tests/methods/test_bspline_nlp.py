@@ -76,8 +76,9 @@ def test_the_result_does_not_depend_on_what_ran_before(paper_problem, short_prob
 
 @pytest.mark.parametrize("segments", [7, 10])
 def test_daqp_in_phase_two_ends_where_qpoases_does(paper_problem, random_problem, monkeypatch, segments):
-    """Phase 2's QPs by DAQP (its dual active set, 0.7-0.8 of the plan's time) end in the same
-    optimum as by qpOASES, from the same phase 1 (docs/methods.md: measured on 81 tasks)."""
+    """Phase 2's QPs by DAQP (its dual active set; the plan in 0.77 of the time at 7 segments, 0.67
+    at 10) end in the same optimum as by qpOASES, from the same phase 1 (docs/methods.md: measured
+    on 81 tasks)."""
     problems = (paper_problem, random_problem(3))
     daqp = [BsplineNlpPlanner(segments=segments, solver="sqp").plan(problem) for problem in problems]
     monkeypatch.setitem(nlp_phases.SQP_QP_SOLVER, "free_time", "qpoases")
