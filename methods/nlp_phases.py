@@ -30,8 +30,9 @@ from methods.nlp_torque import torque_ipopt_settings, torque_limits
 from methods.problem import Problem
 
 #: relative tilt of the phase-1 time law before phase 2 (first increment -tilt, last +tilt), per
-#: solver (docs/methods.md: the SQP's basin depends on it, IPOPT's hardly)
-TILT = {"sqp": 0.3, "ipopt": 0.02}
+#: phase-2 solver and Hessian (:meth:`Solvers.phase_two_hessian`; docs/methods.md: the SQP's basin
+#: depends on it, IPOPT's hardly)
+TILT = {("sqp", "exact"): 0.3, ("sqp", "bfgs"): 0.22, ("ipopt", "exact"): 0.02}
 
 #: the SQP's QP solver per phase (``methods.nlp_solvers.QP_SOLVERS``). Phase 1's multipliers
 #: decide which optimum phase 2 ends in, and qpOASES's (one vertex of the degenerate multiplier
@@ -39,6 +40,13 @@ TILT = {"sqp": 0.3, "ipopt": 0.02}
 #: worse). Phase 2's QPs with DAQP: the same optima on all 81 tasks, the plan 0.77 of the time at
 #: 7 segments and 0.67 at 10 (a cold qpOASES start's first QP there: 5.3 ms; docs/methods.md)
 SQP_QP_SOLVER = {"common_time": "qpoases", "free_time": "daqp"}
+
+#: the largest segment count at which the SQP's phase 2 approximates the Hessian (BFGS) instead
+#: of evaluating it. At 7 segments: the plan in half the time on 81 tasks (paper, random, robots),
+#: no IPOPT fallback where the exact Hessian had 9, and the same optimum or a better one than IPOPT
+#: on every task; on 100 tasks drawn afresh 6 worse than IPOPT against 17 with the exact Hessian.
+#: At 10 segments it ended worse than the exact Hessian on 33 of the 81 (docs/methods.md)
+SQP_BFGS_MAX_SEGMENTS = 7
 
 #: the largest segment count for which ``solver="auto"`` runs the SQP first (beyond it IPOPT is
 #: faster and the SQP's cold QPs fail; docs/methods.md)
@@ -114,6 +122,13 @@ class Solvers:
         self._evaluate()
         return self._rows[0].copy(), self._rows[1].copy()
 
+    def phase_two_hessian(self, solver: str) -> str:
+        """The Hessian ``solver`` solves phase 2 with (:data:`methods.nlp_solvers.HESSIANS`):
+        "bfgs" for the SQP up to :data:`SQP_BFGS_MAX_SEGMENTS` segments, else "exact" (IPOPT's
+        always)."""
+        bfgs = solver == "sqp" and self.formulation.shape.segments <= SQP_BFGS_MAX_SEGMENTS
+        return "bfgs" if bfgs else "exact"
+
     def reduced_phase_one(self, solver: str) -> bool:
         """Whether phase 1 of ``solver`` keeps only ``Formulation.common_time_rows`` (not under
         torque limits: there it moved 4 of 56 dynamics-suite optima, 3 better, 1 worse)."""
@@ -131,7 +146,8 @@ class Solvers:
         x, f, g = (form.common_time(self.reduced_phase_one(solver)) if phase == "common_time"
                    else (form.x, form.f, form.g))
         if solver == "sqp":
-            built = SqpSolver(x, form.p, f, g, self._tolerance, self._max_iter, SQP_QP_SOLVER[phase])
+            built = SqpSolver(x, form.p, f, g, self._tolerance, self._max_iter, SQP_QP_SOLVER[phase],
+                              self.phase_two_hessian(solver) if phase == "free_time" else "exact")
         else:
             warm = phase == "free_time" and not form.shape.fixed_path  # a fixed path's time law starts cold
             first = {} if form.shape.segments <= SQP_MAX_SEGMENTS else (
@@ -214,6 +230,8 @@ class Run:
                 self.stats[f"{phase}_{name}_status"] = solution.status
             self.stats.update({f"{phase}_solver": name, f"{phase}_status": solution.status,
                                f"{phase}_iterations": solution.iterations})
+            if name == "sqp":
+                self.stats[f"{phase}_hessian"] = solver.hessian
             if solution.success:
                 return solution, ""
         who = "IPOPT" if solution.solver == "ipopt" else "the SQP"
@@ -252,7 +270,7 @@ class Run:
 
         def start(solver: str):
             x0 = self.common.x.copy()
-            x0[:shape.increments] *= _tilt(shape.increments, TILT[solver])
+            x0[:shape.increments] *= _tilt(shape.increments, TILT[solver, self.solvers.phase_two_hessian(solver)])
             x0[:shape.increments] *= _START_SLACK * self._time_scale(x0)
             return x0, lam_g, lam_x
 

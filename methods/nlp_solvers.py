@@ -1,8 +1,9 @@
 """The two solvers of bspline-nlp on one CasADi problem (x, p, f, g): SQP and IPOPT.
 
-- :class:`SqpSolver`: CasADi's ``sqpmethod`` with the exact Hessian of the Lagrangian, made
-  positive definite by clipping its eigenvalues (``eigen-clip``), and a QP solver of
-  :data:`QP_SOLVERS`: qpOASES (primal active set) or DAQP (dual active set).
+- :class:`SqpSolver`: CasADi's ``sqpmethod`` with a Hessian of :data:`HESSIANS` (the exact one
+  of the Lagrangian, made positive definite by clipping its eigenvalues, or a quasi-Newton
+  approximation) and a QP solver of :data:`QP_SOLVERS`: qpOASES (primal active set) or DAQP
+  (dual active set).
 - :class:`IpoptSolver`: IPOPT (MUMPS), optionally warm-started from given multipliers.
 
 Both are deterministic: the same start and problem data give the same result whatever was
@@ -11,8 +12,9 @@ solved before. IPOPT keeps no state between calls. CasADi's qpOASES and DAQP int
 across plans gave other results after its QPs had failed), so the SQP builds a fresh
 ``sqpmethod`` for every solve from derivative functions built once (about 0.25 ms), keeping one
 template instance alive so that the QP plugin is not unloaded and reloaded (about 7 ms).
-qpOASES prints a banner on stdout when its memory is allocated; construction runs with file
-descriptor 1 silenced. Why these choices and what they cost: ``docs/methods.md#bspline-nlp``.
+qpOASES prints a banner on stdout when its memory is allocated; its construction runs with
+file descriptor 1 silenced (DAQP prints nothing; silencing costs ~0.05 ms). Why these choices
+and what they cost: ``docs/methods.md#bspline-nlp``.
 """
 
 from __future__ import annotations
@@ -42,8 +44,8 @@ _SQP_FEASIBILITY = 1e-8
 _SQP_STATIONARITY = 1e-3
 
 #: ``sqpmethod`` settings per QP solver. DAQP works in the dual through the inverse Hessian, so
-#: its eigenvalues are clipped at 1e-4 rather than ``sqpmethod``'s 1e-7 (at 1e-7 its QP solutions
-#: violated their rows by up to 6e-7; at 1e-4 by about 1e-9), and its tolerances are tightened;
+#: the exact Hessian's eigenvalues are clipped at 1e-4 rather than ``sqpmethod``'s 1e-7 (at 1e-7
+#: its QP solutions violated their rows by up to 6e-7; at 1e-4 by about 1e-9), and its tolerances are tightened;
 #: its steps then end in that noise, so a step below 1e-9 (the variables are O(1): s, ratios)
 #: ends the solve (``Search_Direction_Becomes_Too_Small``) instead of nine more iterations of it
 #: (docs/methods.md#bspline-nlp)
@@ -52,6 +54,15 @@ QP_SOLVERS = {
     "daqp": {"qpsol": "daqp", "convexify_margin": 1e-4, "min_step_size": 1e-9,
              "qpsol_options": {"error_on_fail": False,
                                "daqp": {"primal_tol": 1e-12, "zero_tol": 1e-15, "pivot_tol": 1e-10}}},
+}
+
+
+#: ``sqpmethod`` settings per Hessian: "exact" (the Hessian of the Lagrangian, its eigenvalues
+#: clipped to make it positive definite) or "bfgs" (``sqpmethod``'s damped BFGS update, positive
+#: definite by construction, from the identity; no second derivatives are built or evaluated)
+HESSIANS = {
+    "exact": {"hessian_approximation": "exact", "convexify_strategy": "eigen-clip"},
+    "bfgs": {"hessian_approximation": "limited-memory", "convexify_strategy": "none"},
 }
 
 
@@ -112,7 +123,7 @@ class IpoptSolver:
 
 
 class SqpSolver:
-    """CasADi ``sqpmethod``, exact Hessian with eigenvalues clipped, fresh per solve.
+    """CasADi ``sqpmethod``, fresh per solve.
 
     Parameters
     ----------
@@ -120,17 +131,22 @@ class SqpSolver:
     tolerance : ``tol_pr`` and ``tol_du``
     max_iter : SQP iterations
     qp : the QP solver, a key of :data:`QP_SOLVERS`
+    hessian : a key of :data:`HESSIANS` (also an attribute)
     """
 
     name = "sqp"
 
-    def __init__(self, x, p, f, g, tolerance: float, max_iter: int, qp: str = "qpoases"):
-        lam_f, lam_g = casadi.SX.sym("lam_f"), casadi.SX.sym("lam_g", g.shape[0])
+    def __init__(self, x, p, f, g, tolerance: float, max_iter: int, qp: str = "qpoases", hessian: str = "exact"):
         jac_fg = casadi.Function("jac_fg", [x, p], [f, casadi.gradient(f, x), g, casadi.jacobian(g, x)],
                                  ["x", "p"], ["f", "grad_f_x", "g", "jac_g_x"])
-        hess_lag = casadi.Function("hess_lag", [x, p, lam_f, lam_g],
-                                   [casadi.hessian(lam_f * f + casadi.dot(lam_g, g), x)[0]],
-                                   ["x", "p", "lam_f", "lam_g"], ["hess_gamma_x_x"])
+        derivatives = {"jac_fg": jac_fg}
+        lam_g = casadi.SX.sym("lam_g", g.shape[0])
+        if hessian == "exact":
+            lam_f = casadi.SX.sym("lam_f")
+            derivatives["hess_lag"] = casadi.Function("hess_lag", [x, p, lam_f, lam_g],
+                                                      [casadi.hessian(lam_f * f + casadi.dot(lam_g, g), x)[0]],
+                                                      ["x", "p", "lam_f", "lam_g"], ["hess_gamma_x_x"])
+        self.hessian = hessian
         self._fg = casadi.Function("bspline_nlp_fg", [x, p], [f, g])
         # the gradient of the Lagrangian without the bounds' multipliers: grad f + J^T lam_g
         self._lagrangian_gradient = casadi.Function("bspline_nlp_grad_lag", [x, p, lam_g],
@@ -138,8 +154,7 @@ class SqpSolver:
         X, P = casadi.MX.sym("x", x.shape[0]), casadi.MX.sym("p", p.shape[0])
         F, G = self._fg(X, P)
         self._problem = {"x": X, "p": P, "f": F, "g": G}
-        self._options = {"convexify_strategy": "eigen-clip", "hessian_approximation": "exact",
-                         "jac_fg": jac_fg, "hess_lag": hess_lag, "max_iter": max_iter,
+        self._options = {**HESSIANS[hessian], **derivatives, "max_iter": max_iter,
                          "tol_pr": tolerance, "tol_du": tolerance, "error_on_fail": False,
                          # no parametric sensitivities (lam_p): its gradient function is not built
                          # (a third of each construction, 0.12 ms)
@@ -149,7 +164,7 @@ class SqpSolver:
         self._template = self._fresh()  # keeps the QP plugin loaded
 
     def _fresh(self) -> casadi.Function:
-        with _quiet_stdout():
+        with _quiet_stdout() if self._options["qpsol"] == "qpoases" else contextlib.nullcontext():
             return casadi.nlpsol("bspline_nlp_sqp", "sqpmethod", self._problem, self._options)
 
     def solve(self, x0, bounds: dict, p, lam_g0=None, lam_x0=None) -> Solution:

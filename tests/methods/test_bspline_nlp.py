@@ -74,11 +74,20 @@ def test_the_result_does_not_depend_on_what_ran_before(paper_problem, short_prob
     np.testing.assert_array_equal(after.Q, alone.Q)
 
 
+@pytest.fixture
+def exact_hessian(monkeypatch):
+    """The SQP's phase 2 with the exact Hessian at every segment count, built afresh (on
+    ``panda_08`` at 7 segments it fails there, and so does IPOPT from the same start)."""
+    monkeypatch.setattr(nlp_phases, "SQP_BFGS_MAX_SEGMENTS", 0)
+    monkeypatch.setattr(nlp_phases, "_CACHE", {})
+
+
 @pytest.mark.parametrize("segments", [7, 10])
-def test_daqp_in_phase_two_ends_where_qpoases_does(paper_problem, random_problem, monkeypatch, segments):
-    """Phase 2's QPs by DAQP (its dual active set; the plan in 0.77 of the time at 7 segments, 0.67
-    at 10) end in the same optimum as by qpOASES, from the same phase 1 (docs/methods.md: measured
-    on 81 tasks)."""
+def test_daqp_in_phase_two_ends_where_qpoases_does(paper_problem, random_problem, exact_hessian, monkeypatch,
+                                                  segments):
+    """With the exact Hessian, phase 2's QPs by DAQP (its dual active set; the plan in 0.77 of the
+    time at 7 segments, 0.67 at 10) end in the same optimum as by qpOASES, from the same phase 1
+    (docs/methods.md: measured on 81 tasks)."""
     problems = (paper_problem, random_problem(3))
     daqp = [BsplineNlpPlanner(segments=segments, solver="sqp").plan(problem) for problem in problems]
     monkeypatch.setitem(nlp_phases.SQP_QP_SOLVER, "free_time", "qpoases")
@@ -89,6 +98,34 @@ def test_daqp_in_phase_two_ends_where_qpoases_does(paper_problem, random_problem
         assert with_daqp.stats["free_time_status"] in ("Solve_Succeeded", "Search_Direction_Becomes_Too_Small")
         assert with_daqp.trajectory.duration == pytest.approx(with_qpoases.trajectory.duration, abs=1e-8)
         np.testing.assert_allclose(with_daqp.trajectory.Q, with_qpoases.trajectory.Q, atol=1e-6)
+
+
+def test_bfgs_in_phase_two_ends_where_the_exact_hessian_does(paper_problem, random_problem, monkeypatch):
+    """At 7 segments phase 2 approximates the Hessian (BFGS): on the paper's task and a random one
+    it ends in the optimum of the exact Hessian, in fewer iterations (docs/methods.md: the same or
+    a better optimum than IPOPT on 81 tasks, half the time)."""
+    problems = (paper_problem, random_problem(3))
+    bfgs = [BsplineNlpPlanner(solver="sqp").plan(problem) for problem in problems]
+    monkeypatch.setattr(nlp_phases, "SQP_BFGS_MAX_SEGMENTS", 0)
+    monkeypatch.setattr(nlp_phases, "_CACHE", {})
+    exact = [BsplineNlpPlanner(solver="sqp").plan(problem) for problem in problems]
+    for quasi_newton, newton in zip(bfgs, exact):
+        assert quasi_newton.status is newton.status is PlanStatus.OK
+        assert (quasi_newton.stats["free_time_hessian"], newton.stats["free_time_hessian"]) == ("bfgs", "exact")
+        assert quasi_newton.stats["common_time_hessian"] == newton.stats["common_time_hessian"] == "exact"
+        assert quasi_newton.stats["free_time_iterations"] < newton.stats["free_time_iterations"]
+        assert quasi_newton.trajectory.duration == pytest.approx(newton.trajectory.duration, abs=1e-8)
+
+
+def test_no_solver_prints_on_standard_output(paper_problem, exact_hessian, monkeypatch, capfd):
+    """qpOASES prints its banner when its memory is allocated (every fresh phase-1 SQP, and phase
+    2's where it is the QP solver); nothing of it reaches file descriptor 1 or ``sys.stdout``."""
+    monkeypatch.setitem(nlp_phases.SQP_QP_SOLVER, "free_time", "qpoases")
+    for solver in ("sqp", "ipopt"):
+        assert BsplineNlpPlanner(segments=4, solver=solver).plan(paper_problem).status is PlanStatus.OK
+    monkeypatch.undo()
+    assert BsplineNlpPlanner(segments=4).plan(paper_problem).status is PlanStatus.OK
+    assert capfd.readouterr().out == ""
 
 
 def test_a_short_step_from_failed_qps_is_no_convergence(paper_problem, monkeypatch):
@@ -192,7 +229,7 @@ def test_a_solver_chosen_by_name_is_not_retried(panda_08, monkeypatch):
     assert alone.status is PlanStatus.FAILED and "free_time_retry" not in alone.stats
 
 
-def test_a_failed_phase_two_is_retried_from_the_phase_one_optimum(panda_08):
+def test_a_failed_phase_two_is_retried_from_the_phase_one_optimum(panda_08, exact_hessian):
     plan = BsplineNlpPlanner().plan(panda_08)
     assert plan.stats["free_time_status"] == "Infeasible_Problem_Detected"
     assert plan.stats["free_time_retry"] == "Solve_Succeeded" and "free_time_fallback" not in plan.stats
@@ -201,7 +238,7 @@ def test_a_failed_phase_two_is_retried_from_the_phase_one_optimum(panda_08):
     assert verdict.duration_s < 0.99 * plan.stats["common_time_duration_s"]  # the retry found the free-time optimum
 
 
-def test_where_the_retry_fails_too_the_phase_one_optimum_is_returned(panda_08, monkeypatch):
+def test_where_the_retry_fails_too_the_phase_one_optimum_is_returned(panda_08, exact_hessian, monkeypatch):
     solve = nlp_phases.Run.phase
 
     def retry_fails(run, phase, start):  # the real solve, its success taken back for the retry
