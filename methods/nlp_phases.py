@@ -29,10 +29,13 @@ from methods.nlp_solvers import IpoptSolver, Solution, SqpSolver
 from methods.nlp_torque import torque_ipopt_settings, torque_limits
 from methods.problem import Problem
 
-#: relative tilt of the phase-1 time law before phase 2 (first increment -tilt, last +tilt), per
-#: phase-2 solver and Hessian (:meth:`Solvers.phase_two_hessian`; docs/methods.md: the SQP's basin
-#: depends on it, IPOPT's hardly)
-TILT = {("sqp", "exact"): 0.3, ("sqp", "bfgs"): 0.22, ("ipopt", "exact"): 0.02}
+#: relative tilt of the phase-1 time law before IPOPT's phase 2 (first increment -tilt, last
+#: +tilt; docs/methods.md: IPOPT's basin hardly depends on it)
+IPOPT_TILT = 0.02
+
+#: the same before the SQP's phase 2, per Hessian (:attr:`Solvers.sqp_hessian`; its basin
+#: depends on both: docs/methods.md)
+SQP_TILT = {"exact": 0.3, "bfgs": 0.22}
 
 #: the SQP's QP solver per phase (``methods.nlp_solvers.QP_SOLVERS``). Phase 1's multipliers
 #: decide which optimum phase 2 ends in, and qpOASES's (one vertex of the degenerate multiplier
@@ -41,11 +44,12 @@ TILT = {("sqp", "exact"): 0.3, ("sqp", "bfgs"): 0.22, ("ipopt", "exact"): 0.02}
 #: 7 segments and 0.67 at 10 (a cold qpOASES start's first QP there: 5.3 ms; docs/methods.md)
 SQP_QP_SOLVER = {"common_time": "qpoases", "free_time": "daqp"}
 
-#: the largest segment count at which the SQP's phase 2 approximates the Hessian (BFGS) instead
-#: of evaluating it. At 7 segments: the plan in half the time on 81 tasks (paper, random, robots),
-#: no IPOPT fallback where the exact Hessian had 9, and the same optimum or a better one than IPOPT
-#: on every task; on 100 tasks drawn afresh 6 worse than IPOPT against 17 with the exact Hessian.
-#: At 10 segments it ended worse than the exact Hessian on 33 of the 81 (docs/methods.md)
+#: the largest segment count at which the SQP approximates the Hessian (BFGS) instead of
+#: evaluating it. At 7 segments: the plan in about half the time on 81 tasks (paper, random,
+#: robots), no IPOPT fallback where the exact Hessian had 9, and the same optimum or a better one
+#: than IPOPT on every task; on 100 tasks drawn afresh 6 worse than IPOPT against 17 with the
+#: exact Hessian. At 10 segments it ended worse than the exact Hessian on 33 of the 81
+#: (docs/methods.md)
 SQP_BFGS_MAX_SEGMENTS = 7
 
 #: the largest segment count for which ``solver="auto"`` runs the SQP first (beyond it IPOPT is
@@ -122,12 +126,11 @@ class Solvers:
         self._evaluate()
         return self._rows[0].copy(), self._rows[1].copy()
 
-    def phase_two_hessian(self, solver: str) -> str:
-        """The Hessian ``solver`` solves phase 2 with (:data:`methods.nlp_solvers.HESSIANS`):
-        "bfgs" for the SQP up to :data:`SQP_BFGS_MAX_SEGMENTS` segments, else "exact" (IPOPT's
-        always)."""
-        bfgs = solver == "sqp" and self.formulation.shape.segments <= SQP_BFGS_MAX_SEGMENTS
-        return "bfgs" if bfgs else "exact"
+    @property
+    def sqp_hessian(self) -> str:
+        """The SQP's Hessian in both phases (:data:`methods.nlp_solvers.HESSIANS`): "bfgs" up to
+        :data:`SQP_BFGS_MAX_SEGMENTS` segments, else "exact"."""
+        return "bfgs" if self.formulation.shape.segments <= SQP_BFGS_MAX_SEGMENTS else "exact"
 
     def reduced_phase_one(self, solver: str) -> bool:
         """Whether phase 1 of ``solver`` keeps only ``Formulation.common_time_rows`` (not under
@@ -147,7 +150,7 @@ class Solvers:
                    else (form.x, form.f, form.g))
         if solver == "sqp":
             built = SqpSolver(x, form.p, f, g, self._tolerance, self._max_iter, SQP_QP_SOLVER[phase],
-                              self.phase_two_hessian(solver) if phase == "free_time" else "exact")
+                              self.sqp_hessian)
         else:
             warm = phase == "free_time" and not form.shape.fixed_path  # a fixed path's time law starts cold
             first = {} if form.shape.segments <= SQP_MAX_SEGMENTS else (
@@ -248,8 +251,8 @@ class Run:
         """Phase 1 from the uniform guess, then phase 2's start for each solver, or why not.
 
         Phase 2 starts from the phase-1 optimum (a symmetric saddle of the full problem) with
-        its time law tilted by :data:`TILT`, scaled back strictly inside the sampled limits (an
-        infeasible start cost IPOPT up to 205 iterations; docs/methods.md)."""
+        its time law tilted (:data:`SQP_TILT`, :data:`IPOPT_TILT`), scaled back strictly inside
+        the sampled limits (an infeasible start cost IPOPT up to 205 iterations; docs/methods.md)."""
         form = self.solvers.formulation
         shape = form.shape
         ratios = np.tile(bspline.uniform_ratios(shape.free)[:, None], (1, shape.ratio_columns))
@@ -270,7 +273,8 @@ class Run:
 
         def start(solver: str):
             x0 = self.common.x.copy()
-            x0[:shape.increments] *= _tilt(shape.increments, TILT[solver, self.solvers.phase_two_hessian(solver)])
+            tilt = SQP_TILT[self.solvers.sqp_hessian] if solver == "sqp" else IPOPT_TILT
+            x0[:shape.increments] *= _tilt(shape.increments, tilt)
             x0[:shape.increments] *= _START_SLACK * self._time_scale(x0)
             return x0, lam_g, lam_x
 

@@ -76,8 +76,8 @@ def test_the_result_does_not_depend_on_what_ran_before(paper_problem, short_prob
 
 @pytest.fixture
 def exact_hessian(monkeypatch):
-    """The SQP's phase 2 with the exact Hessian at every segment count, built afresh (on
-    ``panda_08`` at 7 segments it fails there, and so does IPOPT from the same start)."""
+    """The SQP with the exact Hessian at every segment count, built afresh (on ``panda_08`` at 7
+    segments its phase 2 fails then, and so does IPOPT's from the same start)."""
     monkeypatch.setattr(nlp_phases, "SQP_BFGS_MAX_SEGMENTS", 0)
     monkeypatch.setattr(nlp_phases, "_CACHE", {})
 
@@ -100,10 +100,10 @@ def test_daqp_in_phase_two_ends_where_qpoases_does(paper_problem, random_problem
         np.testing.assert_allclose(with_daqp.trajectory.Q, with_qpoases.trajectory.Q, atol=1e-6)
 
 
-def test_bfgs_in_phase_two_ends_where_the_exact_hessian_does(paper_problem, random_problem, monkeypatch):
-    """At 7 segments phase 2 approximates the Hessian (BFGS): on the paper's task and a random one
-    it ends in the optimum of the exact Hessian, in fewer iterations (docs/methods.md: the same or
-    a better optimum than IPOPT on 81 tasks, half the time)."""
+def test_bfgs_ends_where_the_exact_hessian_does(paper_problem, random_problem, monkeypatch):
+    """At 7 segments the SQP approximates the Hessian (BFGS): on the paper's task and a random one
+    it ends in the optimum of the exact Hessian, in fewer phase-2 iterations (docs/methods.md: the
+    same or a better optimum than IPOPT on 81 tasks, about half the time)."""
     problems = (paper_problem, random_problem(3))
     bfgs = [BsplineNlpPlanner(solver="sqp").plan(problem) for problem in problems]
     monkeypatch.setattr(nlp_phases, "SQP_BFGS_MAX_SEGMENTS", 0)
@@ -111,8 +111,8 @@ def test_bfgs_in_phase_two_ends_where_the_exact_hessian_does(paper_problem, rand
     exact = [BsplineNlpPlanner(solver="sqp").plan(problem) for problem in problems]
     for quasi_newton, newton in zip(bfgs, exact):
         assert quasi_newton.status is newton.status is PlanStatus.OK
-        assert (quasi_newton.stats["free_time_hessian"], newton.stats["free_time_hessian"]) == ("bfgs", "exact")
-        assert quasi_newton.stats["common_time_hessian"] == newton.stats["common_time_hessian"] == "exact"
+        for phase in ("common_time", "free_time"):
+            assert (quasi_newton.stats[f"{phase}_hessian"], newton.stats[f"{phase}_hessian"]) == ("bfgs", "exact")
         assert quasi_newton.stats["free_time_iterations"] < newton.stats["free_time_iterations"]
         assert quasi_newton.trajectory.duration == pytest.approx(newton.trajectory.duration, abs=1e-8)
 
