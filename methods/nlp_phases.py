@@ -40,8 +40,9 @@ SQP_TILT = {"exact": 0.3, "bfgs": 0.22}
 #: the SQP's QP solver per phase (``methods.nlp_solvers.QP_SOLVERS``). Phase 1's multipliers
 #: decide which optimum phase 2 ends in, and qpOASES's (one vertex of the degenerate multiplier
 #: set) are the ones the tilt was chosen with: with DAQP's, 13 of 81 tasks ended elsewhere (9
-#: worse). Phase 2's QPs with DAQP: the same optima on all 81 tasks, the plan 0.77 of the time at
-#: 7 segments and 0.67 at 10 (a cold qpOASES start's first QP there: 5.3 ms; docs/methods.md)
+#: worse). Phase 2's QPs with DAQP (measured with the exact Hessian): the same optima on all 81
+#: tasks, the plan 0.77 of the time at 7 segments and 0.67 at 10 (a cold qpOASES start's first QP
+#: there: 5.3 ms; docs/methods.md)
 SQP_QP_SOLVER = {"common_time": "qpoases", "free_time": "daqp"}
 
 #: the largest segment count at which the SQP approximates the Hessian (BFGS) instead of
