@@ -74,12 +74,17 @@ def test_the_result_does_not_depend_on_what_ran_before(paper_problem, short_prob
     np.testing.assert_array_equal(after.Q, alone.Q)
 
 
-@pytest.fixture
-def exact_hessian(monkeypatch):
-    """The SQP with the exact Hessian at every segment count, built afresh (on ``panda_08`` at 7
-    segments its phase 2 fails then, and so does IPOPT's from the same start)."""
+def _use_the_exact_hessian(monkeypatch):
+    """From here on the SQP uses the exact Hessian at every segment count, its solvers built afresh."""
     monkeypatch.setattr(nlp_phases, "SQP_BFGS_MAX_SEGMENTS", 0)
     monkeypatch.setattr(nlp_phases, "_CACHE", {})
+
+
+@pytest.fixture
+def exact_hessian(monkeypatch):
+    """The SQP with the exact Hessian (on ``panda_08`` at 7 segments its phase 2 fails then, and so
+    does IPOPT's from the same start)."""
+    _use_the_exact_hessian(monkeypatch)
 
 
 @pytest.mark.parametrize("segments", [7, 10])
@@ -106,8 +111,7 @@ def test_bfgs_ends_where_the_exact_hessian_does(paper_problem, random_problem, m
     same or a better optimum than IPOPT on 81 tasks, about half the time)."""
     problems = (paper_problem, random_problem(3))
     bfgs = [BsplineNlpPlanner(solver="sqp").plan(problem) for problem in problems]
-    monkeypatch.setattr(nlp_phases, "SQP_BFGS_MAX_SEGMENTS", 0)
-    monkeypatch.setattr(nlp_phases, "_CACHE", {})
+    _use_the_exact_hessian(monkeypatch)
     exact = [BsplineNlpPlanner(solver="sqp").plan(problem) for problem in problems]
     for quasi_newton, newton in zip(bfgs, exact):
         assert quasi_newton.status is newton.status is PlanStatus.OK
